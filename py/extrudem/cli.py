@@ -1,0 +1,83 @@
+"""The ``extrudem`` command.
+
+Every subcommand that needs YADE first runs ``tools/setup``, which installs what is
+missing, reuses the machine's cached YADE build and rebuilds our plugin if its sources
+changed; so a fresh clone needs nothing else.
+"""
+import argparse
+import os
+import sys
+
+from . import runtime
+
+
+def _exec(argv, env):
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os.execve(argv[0], argv, env)
+
+
+def cmd_setup(args):
+    runtime.run_setup()
+    print(f"ready: {runtime.ENV_FILE}")
+
+
+def cmd_yade(args):
+    runtime.run_setup(quiet=True)
+    _exec(runtime.yade_command(*args.yade_args), runtime.yade_environment())
+
+
+def cmd_demo(args):
+    runtime.run_setup(quiet=True)
+    script = runtime.ROOT / "scenarios" / "settle_box.py"
+    argv = runtime.yade_command("-n", "-x", script, "--out", args.out, "--particles", args.particles)
+    _exec(argv, runtime.yade_environment())
+
+
+def cmd_test(args):
+    runtime.run_setup()
+    argv = [runtime.PYTHON, "-m", "pytest", str(runtime.ROOT / "tests"), *args.pytest_args]
+    env = runtime.yade_environment()
+    env["PYTHONDONTWRITEBYTECODE"] = "1"
+    os.chdir(runtime.ROOT)
+    _exec(argv, env)
+
+
+def build_parser():
+    p = argparse.ArgumentParser(
+        prog="extrudem",
+        description="Two-phase (hard-core/soft-shell) DEM of fresh 3D-printable concrete, "
+                    "as a YADE 2025.2.0 plugin.")
+    sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    s = sub.add_parser("setup", help="install missing Debian packages, build YADE (cached) and our plugin")
+    s.set_defaults(func=cmd_setup)
+
+    s = sub.add_parser("yade", help="run YADE with the extrudem plugin (arguments as for yade)",
+                       prefix_chars="\0")
+    s.add_argument("yade_args", nargs=argparse.REMAINDER)
+    s.set_defaults(func=cmd_yade)
+
+    s = sub.add_parser("demo", help="settle a small box of concrete particles and write the result")
+    s.add_argument("--out", default="results/demo", help="result folder (default: %(default)s)")
+    s.add_argument("--particles", type=int, default=400, help="number of particles (default: %(default)s)")
+    s.set_defaults(func=cmd_demo)
+
+    s = sub.add_parser("test", help="set up, then run the test suite (pytest; YADE's own --test and --check)",
+                       prefix_chars="\0")
+    s.add_argument("pytest_args", nargs=argparse.REMAINDER, help="passed on to pytest")
+    s.set_defaults(func=cmd_test)
+    return p
+
+
+def main(argv=None):
+    args = build_parser().parse_args(argv)
+    try:
+        return args.func(args) or 0
+    except runtime.SetupError as e:
+        print(f"extrudem: {e}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

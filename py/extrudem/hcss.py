@@ -1,0 +1,128 @@
+"""Hard-core/soft-shell particles in YADE: parameters from rheology, particles, engines, time step.
+
+Works inside YADE (``yade-extrudem`` scripts) and from Debian's python3 after ``import yade``.
+The constitutive law itself is C++: ``HcssMat``, ``HcssPhys``, ``Ip2_HcssMat_HcssMat_HcssPhys``,
+``Ip2_FrictMat_HcssMat_HcssPhys``, ``Law2_ScGeom_HcssPhys_HardCoreSoftShell`` (see their docs).
+"""
+import math
+from dataclasses import dataclass
+
+from .validate import require
+
+
+@dataclass(frozen=True)
+class Rheology:
+    """Bingham rheology of the paste/concrete as a rheometer reports it."""
+    static_yield_stress: float   # [Pa]
+    dynamic_yield_stress: float  # [Pa]
+    plastic_viscosity: float     # [Pa s]
+
+    def __post_init__(self):
+        require("dynamic_yield_stress", self.dynamic_yield_stress, self.dynamic_yield_stress > 0, "> 0 Pa")
+        require("static_yield_stress", self.static_yield_stress,
+                self.static_yield_stress >= self.dynamic_yield_stress, ">= dynamic_yield_stress")
+        require("plastic_viscosity", self.plastic_viscosity, self.plastic_viscosity >= 0, ">= 0 Pa s")
+
+
+def contact_parameters(rheology, core_radius, shell_thickness, density, coordination=6.0,
+                       unloading_ratio=10.0, core_ratio=10.0, shear_ratio=0.5, contact_angle=0.0):
+    """HcssMat attributes derived from measured rheology and particle size, step by step.
+
+    1. Paste area of a contact: A = pi R^2 (R = ``core_radius`` [m], equal particles).
+    2. Shear strengths are the rheometer's stresses themselves (the law multiplies them by A):
+       static and dynamic yield stress [Pa], plastic viscosity [Pa s].
+    3. Compressive force at which the paste between two cores yields:
+       F_max,comp = sqrt(3) tau_0 A — von Mises: a Bingham paste yields in uniaxial compression at
+       sqrt(3) times its shear yield stress. This is the *starting value*; the slump calibration
+       (paper Sec. 3.3.1, Eq. 5) replaces it.
+    4. Tensile yield of the bridge F_0 = tau_0 A (the paste yields in tension at its shear yield
+       stress, Tresca); F_max,ten = F_max,comp (paper: equal "in theory").
+    5. Bridge volume: each particle shares its shell V_s = 4/3 pi ((R+W)^3 - R^3) evenly among
+       ``coordination`` bridges, each bridge drawing on two particles: V_liq = 2 V_s / z.
+    6. Stiffnesses: the shell's virgin loading slope is 2 F_max,comp / W per shell; elastic
+       unloading is ``unloading_ratio`` times steeper (paste is nearly incompressible once yielded);
+       the core ``core_ratio`` times stiffer than the elastic shell; shear stiffness
+       ``shear_ratio`` times the normal one. These ratios set how rigid the "rigid" parts are;
+       they bound the time step (see :func:`critical_timestep`).
+    Returns a dict of HcssMat keyword arguments (SI units).
+    """
+    require("core_radius", core_radius, core_radius > 0, "> 0 m")
+    require("shell_thickness", shell_thickness, shell_thickness > 0, "> 0 m")
+    require("density", density, density > 0, "> 0 kg/m^3")
+    require("coordination", coordination, coordination >= 1, ">= 1")
+    require("unloading_ratio", unloading_ratio, unloading_ratio >= 1, ">= 1")
+    area = math.pi * core_radius ** 2
+    f_comp = math.sqrt(3.0) * rheology.dynamic_yield_stress * area
+    shell_volume = 4.0 / 3.0 * math.pi * ((core_radius + shell_thickness) ** 3 - core_radius ** 3)
+    shell_kn = unloading_ratio * 2.0 * f_comp / shell_thickness
+    return dict(
+        density=density,
+        shellThickness=shell_thickness,
+        staticYieldStress=rheology.static_yield_stress,
+        dynamicYieldStress=rheology.dynamic_yield_stress,
+        plasticViscosity=rheology.plastic_viscosity,
+        maxCompForce=f_comp,
+        maxTensileForce=f_comp,
+        tensileYieldForce=rheology.dynamic_yield_stress * area,
+        liquidVolume=2.0 * shell_volume / coordination,
+        contactAngle=contact_angle,
+        shellKn=shell_kn,
+        shellKs=shear_ratio * shell_kn,
+        coreKn=core_ratio * shell_kn,
+    )
+
+
+def bridge_distances(material, r1, r2=None):
+    """(D_1, D_f) [m] of Eqs. (3)-(4) as ``Ip2_HcssMat_HcssMat_HcssPhys`` reads them.
+
+    r1, r2: outer radii [m]; the equations' r is their harmonic mean.
+    """
+    r2 = r1 if r2 is None else r2
+    r = 2 * r1 * r2 / (r1 + r2)
+    x = material.liquidVolume / r ** 3
+    d1 = 0.0375 * min(material.dynamicYieldStress + 9.0, 18.0) * x * r
+    df = (1 + 0.5 * material.contactAngle) * x ** (1.0 / 3.0) * r
+    return d1, df
+
+
+def particle(center, core_radius, material, **kw):
+    """A YADE sphere for a particle of core radius R: its radius is R + shellThickness."""
+    from yade import utils
+    require("core_radius", core_radius, core_radius > 0, "> 0 m")
+    return utils.sphere(center, core_radius + material.shellThickness, material=material, **kw)
+
+
+def critical_timestep(material, core_radius, safety=0.2):
+    """Stable step [s] from the stiffest contact: safety * sqrt(m / k_core).
+
+    Between two equal particles the cores act in series (k_c/2) on the reduced mass m/2, so the
+    contact period is the same as one particle of mass m on stiffness k_c; at a rigid wall the core
+    stiffness is k_c on mass m. A ``safety`` of 0.2 is below 1/(2 pi) of the period.
+    """
+    require("safety", safety, 0 < safety <= 0.5, "in (0, 0.5]")
+    radius = core_radius + material.shellThickness
+    mass = material.density * 4.0 / 3.0 * math.pi * radius ** 3
+    return safety * math.sqrt(mass / material.coreKn)
+
+
+def engines(effects=(), damping=0.0, gravity=(0, 0, -9.81), walls=None):
+    """YADE's standard engine list with the hard-core/soft-shell law.
+
+    ``walls``: optional dict of Ip2_FrictMat_HcssMat_HcssPhys attributes. Returns
+    (engine list, law): the law to add effects to later, e.g. ``law.effects = [...]``.
+    """
+    import yade
+    wall_ip2 = yade.Ip2_FrictMat_HcssMat_HcssPhys(**(walls or {}))
+    law = yade.Law2_ScGeom_HcssPhys_HardCoreSoftShell(effects=list(effects))
+    return [
+        yade.ForceResetter(),
+        yade.InsertionSortCollider([yade.Bo1_Sphere_Aabb(), yade.Bo1_Facet_Aabb(), yade.Bo1_Box_Aabb(),
+                                    yade.Bo1_Wall_Aabb()]),
+        yade.InteractionLoop(
+            [yade.Ig2_Sphere_Sphere_ScGeom(), yade.Ig2_Facet_Sphere_ScGeom(), yade.Ig2_Box_Sphere_ScGeom(),
+             yade.Ig2_Wall_Sphere_ScGeom()],
+            [yade.Ip2_HcssMat_HcssMat_HcssPhys(), wall_ip2],
+            [law],
+        ),
+        yade.NewtonIntegrator(damping=damping, gravity=gravity),
+    ], law

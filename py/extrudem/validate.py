@@ -1,0 +1,12 @@
+"""Input checks that name the parameter, its value and the allowed range, before anything runs."""
+
+
+class ParameterError(ValueError):
+    """A parameter outside its allowed range."""
+
+
+def require(name, value, ok, allowed):
+    """Raise ParameterError("<name>=<value>: must be <allowed>") unless ``ok``."""
+    if not ok:
+        raise ParameterError(f"{name}={value!r}: must be {allowed}")
+    return value
