@@ -85,10 +85,36 @@ def bridge_distances(material, r1, r2=None):
     return d1, df
 
 
+def check_particle(material, radius):
+    """Reject a sphere of outer ``radius`` [m] that the law cannot handle, naming the parameter.
+
+    The shell must be thinner than the particle, and between two such particles the bridge must
+    soften before it breaks (D_f > D_1, Eqs. 3-4).
+    """
+    require("radius", radius, radius > material.shellThickness,
+            f"> shellThickness={material.shellThickness} m (a core inside the shell)")
+    d1, df = bridge_distances(material, radius)
+    require("liquidVolume", material.liquidVolume, df > d1,
+            f"small enough that D_f > D_1 for outer radius {radius} m (now D_1={d1:.4g} m, D_f={df:.4g} m)")
+
+
+def check_scene(omega=None):
+    """check_particle() for every sphere of the scene that has an HcssMat; call it before O.run()."""
+    import yade
+    omega = omega or yade.O
+    for b in omega.bodies:
+        if b and isinstance(b.mat, yade.HcssMat) and isinstance(b.shape, yade.Sphere):
+            try:
+                check_particle(b.mat, b.shape.radius)
+            except ValueError as e:
+                raise type(e)(f"body #{b.id}: {e}") from None
+
+
 def particle(center, core_radius, material, **kw):
     """A YADE sphere for a particle of core radius R: its radius is R + shellThickness."""
     from yade import utils
     require("core_radius", core_radius, core_radius > 0, "> 0 m")
+    check_particle(material, core_radius + material.shellThickness)
     return utils.sphere(center, core_radius + material.shellThickness, material=material, **kw)
 
 
@@ -105,10 +131,11 @@ def critical_timestep(material, core_radius, safety=0.2):
     return safety * math.sqrt(mass / material.coreKn)
 
 
-def engines(effects=(), damping=0.0, gravity=(0, 0, -9.81), walls=None):
+def engines(effects=(), damping=0.0, gravity=(0, 0, -9.81), walls=None, avoid_granular_ratcheting=True):
     """YADE's standard engine list with the hard-core/soft-shell law.
 
-    ``walls``: optional dict of Ip2_FrictMat_HcssMat_HcssPhys attributes. Returns
+    ``walls``: optional dict of Ip2_FrictMat_HcssMat_HcssPhys attributes;
+    ``avoid_granular_ratcheting``: Ig2_Sphere_Sphere_ScGeom's option of that name. Returns
     (engine list, law): the law to add effects to later, e.g. ``law.effects = [...]``.
     """
     import yade
@@ -119,7 +146,7 @@ def engines(effects=(), damping=0.0, gravity=(0, 0, -9.81), walls=None):
         yade.InsertionSortCollider([yade.Bo1_Sphere_Aabb(), yade.Bo1_Facet_Aabb(), yade.Bo1_Box_Aabb(),
                                     yade.Bo1_Wall_Aabb()]),
         yade.InteractionLoop(
-            [yade.Ig2_Sphere_Sphere_ScGeom(), yade.Ig2_Facet_Sphere_ScGeom(), yade.Ig2_Box_Sphere_ScGeom(),
+            [yade.Ig2_Sphere_Sphere_ScGeom(avoidGranularRatcheting=avoid_granular_ratcheting), yade.Ig2_Facet_Sphere_ScGeom(), yade.Ig2_Box_Sphere_ScGeom(),
              yade.Ig2_Wall_Sphere_ScGeom()],
             [yade.Ip2_HcssMat_HcssMat_HcssPhys(), wall_ip2],
             [law],
