@@ -107,7 +107,8 @@ Real Law2_ScGeom_HcssPhys_HardCoreSoftShell::normalForce(const HcssKinematics& k
 
 Vector3r Law2_ScGeom_HcssPhys_HardCoreSoftShell::shearForce(const HcssKinematics& k, const HcssStrength& s, Real normal, ScGeom& geom, HcssPhys& phys)
 {
-	Vector3r& Fs = geom.rotate(phys.shearForce);
+	Vector3r&      Fs     = geom.rotate(phys.shearForce);
+	const Vector3r before = Fs;
 	Fs -= phys.ks * k.shearIncrement; // elastic trial
 	Real limit;
 	if (k.wall) {
@@ -123,7 +124,8 @@ Vector3r Law2_ScGeom_HcssPhys_HardCoreSoftShell::shearForce(const HcssKinematics
 		const Real slip = (trial - limit) / phys.ks;
 		Fs *= limit / trial;
 		phys.accumulatedSlip += slip;
-		phys.shearDissipation += slip * limit;
+		// work of the increment minus the change of elastic energy: exact also when the limit drops
+		phys.shearDissipation += -Real(0.5) * (before + Fs).dot(k.shearIncrement) - (Fs.squaredNorm() - before.squaredNorm()) / (2 * phys.ks);
 		phys.restAge = 0;
 	} else {
 		phys.restAge += k.dt;
