@@ -8,5 +8,6 @@ class ParameterError(ValueError):
 def require(name, value, ok, allowed):
     """Raise ParameterError("<name>=<value>: must be <allowed>") unless ``ok``."""
     if not ok:
-        raise ParameterError(f"{name}={value!r}: must be {allowed}")
+        shown = f"{value:.6g}" if isinstance(value, (int, float)) and not isinstance(value, bool) else repr(value)
+        raise ParameterError(f"{name}={shown}: must be {allowed}")
     return value

@@ -1,0 +1,54 @@
+"""The effect slot of the law, proven with rolling resistance."""
+import numpy as np
+import pytest
+import yade
+from yade import O as omega
+
+import kinematic as kin
+import reference_law as ref
+
+MINUS_X = (-1.0, 0.0, 0.0)
+
+
+def rolling_run(effects, spin=2.0):
+    """Press two particles together, then spin the moving one about z (a rolling rotation)."""
+    m = kin.material()
+    driver, ids = kin.pair_scene(m, m, effects=effects)
+    driver.leg(MINUS_X, 0.05e-3 + 0.3e-3)
+    start = len(driver.rows)
+    torques = []
+    b = omega.bodies[ids["b"]]
+    b.state.angVel = (0, 0, spin)
+    for _ in range(3000):
+        omega.step()
+        torques.append(np.array(omega.forces.t(ids["b"])))
+        driver.record(np.zeros(3))
+    return driver.rows[start:], np.array(torques), ids
+
+
+def test_rolling_resistance_is_an_elastic_plastic_moment_on_top_of_the_base_law(O):
+    beta, mu_r, spin = 0.5, 0.2, 2.0
+    rows0, t0 = rolling_run([])[:2]
+    rows1, t1, ids = rolling_run([yade.HcssRollingResistance(coefficient=mu_r, stiffnessRatio=beta)], spin)
+    # the effect adds a torque and leaves the forces of the base law untouched
+    np.testing.assert_allclose([r["force"] for r in rows1], [r["force"] for r in rows0], rtol=1e-12, atol=1e-15)
+    moment = (t1 - t0)[:, 2]
+    m = kin.material()
+    p = ref.particle_pair(m, m, 2.5e-3, 2.5e-3)
+    R = 2e-3  # equal cores: R* = R
+    k_r = beta * p.ks * R ** 2
+    limit = np.array([mu_r * R * max(r["normal_force"], 0) for r in rows1])
+    rotation = spin * kin.DT * np.arange(1, len(moment) + 1)
+    elastic = k_r * rotation < 0.99 * limit
+    assert elastic.sum() > 100 and (~elastic).sum() > 100
+    np.testing.assert_allclose(moment[elastic], -k_r * rotation[elastic], rtol=1e-9)
+    plastic = k_r * rotation > 1.01 * limit
+    np.testing.assert_allclose(moment[plastic], -limit[plastic], rtol=1e-6)
+    # and keeps its state in the contact's effect slot
+    assert len(rows1[-1]["phys"].effectState) == 3
+
+
+def test_disabled_effect_changes_nothing(O):
+    rows0, t0 = rolling_run([])[:2]
+    rows1, t1 = rolling_run([yade.HcssRollingResistance(coefficient=0.2, enabled=False)])[:2]
+    np.testing.assert_array_equal(t0, t1)
