@@ -22,7 +22,7 @@ struct HcssKinematics {
 	Real         dt;             //!< time step [s]
 	Real         time;           //!< simulation time [s]
 	bool         wall;           //!< the other body is a wall
-	const State* state1;
+	const State* state1;         //!< body states; null when the law has no effects (no look-up then)
 	const State* state2;
 };
 

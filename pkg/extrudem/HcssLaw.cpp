@@ -55,9 +55,14 @@ HcssKinematics Law2_ScGeom_HcssPhys_HardCoreSoftShell::kinematics(const ScGeom& 
 	k.normal         = geom.normal;
 	k.shearIncrement = geom.shearIncrement();
 	k.shearSpeed     = k.shearIncrement.norm() / k.dt;
-	k.state1         = Body::byId(I.getId1(), scene)->state.get();
-	k.state2         = Body::byId(I.getId2(), scene)->state.get();
-	k.relAngVel      = k.state2->angVel - k.state1->angVel;
+	if (effects.empty()) { // only effects read the bodies' states: skip the look-ups otherwise
+		k.state1 = k.state2 = nullptr;
+		k.relAngVel         = Vector3r::Zero();
+	} else {
+		k.state1    = Body::byId(I.getId1(), scene)->state.get();
+		k.state2    = Body::byId(I.getId2(), scene)->state.get();
+		k.relAngVel = k.state2->angVel - k.state1->angVel;
+	}
 	k.coreRadius     = phys.coreRadius;
 	k.filmThickness  = math::max(phys.shellsThickness - k.overlap, Real(0.5) * phys.coreOverlap);
 	k.wall           = phys.wallContact;
@@ -145,12 +150,13 @@ void Law2_ScGeom_HcssPhys_HardCoreSoftShell::applyForces(const HcssForces& f, co
 	}
 	const Vector3r force = -phys.normalForce - f.shear;
 	const Body::id_t id1 = I.getId1(), id2 = I.getId2();
-	if (scene->isPeriodic) {
+	if (scene->isPeriodic || !phys.wallContact) {
+		// two spheres: the lever arms follow from the radii (as CundallStrack's sphericalBodies)
 		scene->forces.addForce(id1, force);
 		scene->forces.addForce(id2, -force);
 		scene->forces.addTorque(id1, (geom.radius1 - 0.5 * geom.penetrationDepth) * geom.normal.cross(force));
 		scene->forces.addTorque(id2, (geom.radius2 - 0.5 * geom.penetrationDepth) * geom.normal.cross(force));
-	} else {
+	} else { // a wall's ScGeom radius is no lever arm: use the contact point
 		applyForceAtContactPoint(
 		        force, geom.contactPoint, id1, Body::byId(id1, scene)->state->pos, id2, Body::byId(id2, scene)->state->pos);
 	}
