@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-import kinematic as kin
+from extrudem import lawtester as kin
 import reference_law as ref
 
 X = (1.0, 0.0, 0.0)

@@ -43,7 +43,7 @@ bool Law2_ScGeom_HcssPhys_HardCoreSoftShell::go(shared_ptr<IGeom>& ig, shared_pt
 	return true;
 }
 
-HcssKinematics Law2_ScGeom_HcssPhys_HardCoreSoftShell::kinematics(const ScGeom& geom, const HcssPhys& phys, const Interaction& I) const
+inline HcssKinematics Law2_ScGeom_HcssPhys_HardCoreSoftShell::kinematics(const ScGeom& geom, const HcssPhys& phys, const Interaction& I) const
 {
 	HcssKinematics k;
 	k.dt             = scene->dt;
@@ -69,13 +69,13 @@ HcssKinematics Law2_ScGeom_HcssPhys_HardCoreSoftShell::kinematics(const ScGeom& 
 	return k;
 }
 
-bool Law2_ScGeom_HcssPhys_HardCoreSoftShell::ruptured(const HcssKinematics& k, const HcssPhys& phys)
+inline bool Law2_ScGeom_HcssPhys_HardCoreSoftShell::ruptured(const HcssKinematics& k, const HcssPhys& phys)
 {
 	// A wall holds no paste bridge: the contact ends when the shell leaves the wall.
 	return phys.wallContact ? k.overlap < 0 : k.gap >= phys.ruptureDistance;
 }
 
-HcssStrength Law2_ScGeom_HcssPhys_HardCoreSoftShell::strength(const HcssKinematics& k, const HcssPhys& phys)
+inline HcssStrength Law2_ScGeom_HcssPhys_HardCoreSoftShell::strength(const HcssKinematics& k, const HcssPhys& phys)
 {
 	HcssStrength s;
 	s.shearYieldStatic  = phys.staticYieldStress * phys.pasteArea;
@@ -86,7 +86,7 @@ HcssStrength Law2_ScGeom_HcssPhys_HardCoreSoftShell::strength(const HcssKinemati
 	return s;
 }
 
-Real Law2_ScGeom_HcssPhys_HardCoreSoftShell::normalForce(const HcssKinematics& k, const HcssStrength& s, HcssPhys& phys)
+inline Real Law2_ScGeom_HcssPhys_HardCoreSoftShell::normalForce(const HcssKinematics& k, const HcssStrength& s, HcssPhys& phys)
 {
 	const Real ke      = phys.elasticKn(k.overlap);
 	const Real before  = phys.elastoPlasticForce;
@@ -110,7 +110,7 @@ Real Law2_ScGeom_HcssPhys_HardCoreSoftShell::normalForce(const HcssKinematics& k
 	return F + viscous;
 }
 
-Vector3r Law2_ScGeom_HcssPhys_HardCoreSoftShell::shearForce(const HcssKinematics& k, const HcssStrength& s, Real normal, ScGeom& geom, HcssPhys& phys)
+inline Vector3r Law2_ScGeom_HcssPhys_HardCoreSoftShell::shearForce(const HcssKinematics& k, const HcssStrength& s, Real normal, ScGeom& geom, HcssPhys& phys)
 {
 	Vector3r&      Fs     = geom.rotate(phys.shearForce);
 	const Vector3r before = Fs;
@@ -138,7 +138,7 @@ Vector3r Law2_ScGeom_HcssPhys_HardCoreSoftShell::shearForce(const HcssKinematics
 	return Fs;
 }
 
-void Law2_ScGeom_HcssPhys_HardCoreSoftShell::applyForces(const HcssForces& f, const ScGeom& geom, HcssPhys& phys, const Interaction& I)
+inline void Law2_ScGeom_HcssPhys_HardCoreSoftShell::applyForces(const HcssForces& f, const ScGeom& geom, HcssPhys& phys, const Interaction& I)
 {
 	phys.normalForce = f.normal * geom.normal;
 	if (scene->trackEnergy) {

@@ -12,7 +12,8 @@ class Law2_ScGeom_HcssPhys_HardCoreSoftShell : public LawFunctor {
 public:
 	bool go(shared_ptr<IGeom>& ig, shared_ptr<IPhys>& ip, Interaction* I) override;
 	FUNCTOR2D(ScGeom, HcssPhys);
-	// The named parts of the force, in the order go() calls them.
+	// The named parts of the force, in the order go() calls them (inline: not interposable, so the
+	// compiler can fold them into go()).
 	HcssKinematics kinematics(const ScGeom& geom, const HcssPhys& phys, const Interaction& I) const;
 	static bool    ruptured(const HcssKinematics& k, const HcssPhys& phys);
 	static HcssStrength strength(const HcssKinematics& k, const HcssPhys& phys);

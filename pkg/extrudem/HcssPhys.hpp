@@ -72,4 +72,20 @@ public:
 };
 REGISTER_SERIALIZABLE(HcssPhys);
 
+inline Real HcssPhys::compressionEnvelope(Real overlap) const
+{
+	if (overlap <= 0) return 0;                                    // shells apart: no compression
+	if (overlap <= coreOverlap) return shellLoadingKn * overlap;   // paste squeezed
+	return maxCompForce + coreKn * (overlap - coreOverlap);        // cores carry the rest
+}
+
+inline Real HcssPhys::tensionEnvelope(Real gap) const
+{
+	if (wallContact || gap >= ruptureDistance) return 0;
+	if (gap <= 0) return tensileYieldForce;                        // yield while shells still overlap
+	if (gap < hardeningDistance) return tensileYieldForce + (maxTensileForce - tensileYieldForce) * gap / hardeningDistance;
+	// softening from the peak at D1 to zero at Df (D1 >= Df: no softening branch, rupture at Df)
+	return maxTensileForce * (ruptureDistance - gap) / (ruptureDistance - hardeningDistance);
+}
+
 } // namespace yade

@@ -1,4 +1,7 @@
-"""Kinematically driven two-body YADE scenes for the contact-law tests.
+"""Kinematically driven two-body YADE scenes: drive a contact through any path and record it.
+
+Used by the contact-law tests and the documentation's force-separation figure; handy to explore
+the law interactively (``from extrudem import lawtester``).
 
 Both bodies have all degrees of freedom blocked, so YADE's NewtonIntegrator moves them exactly at
 their prescribed velocities; the collider, InteractionLoop and our functors run as in any scene.
@@ -15,7 +18,7 @@ DT = 1e-5
 
 
 def material(**overrides):
-    """Test material: parameters chosen so every stage is reachable within a few mm of travel."""
+    """Demonstration material: every stage of the law is reached within a few mm of travel."""
     attrs = dict(density=2300.0, shellThickness=0.5e-3, coreKn=5e3, shellKn=500.0, shellKs=250.0,
                  maxCompForce=0.01, maxTensileForce=-1, tensileYieldForce=0.004, staticYieldStress=1118.7,
                  dynamicYieldStress=338.8, plasticViscosity=139.0, liquidVolume=2e-9, contactAngle=0.3,
