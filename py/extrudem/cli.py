@@ -34,6 +34,14 @@ def cmd_demo(args):
     _exec(argv, runtime.yade_environment())
 
 
+def cmd_slump(args):
+    runtime.run_setup(quiet=True)
+    script = runtime.ROOT / "scenarios" / "slump.py"
+    argv = runtime.yade_command("-n", "-x", script, "--mix", args.mix, "--preset", args.preset,
+                                "--seed", args.seed, "--out", args.out, "--vtk", int(args.vtk))
+    _exec(argv, runtime.yade_environment())
+
+
 def cmd_test(args):
     runtime.run_setup()
     argv = [runtime.PYTHON, "-m", "pytest", str(runtime.ROOT / "tests"), *args.pytest_args]
@@ -62,6 +70,14 @@ def build_parser():
     s.add_argument("--out", default="results/demo", help="result folder (default: %(default)s)")
     s.add_argument("--particles", type=int, default=400, help="number of particles (default: %(default)s)")
     s.set_defaults(func=cmd_demo)
+
+    s = sub.add_parser("slump", help="the slump test (ASTM C143 cone) for a mix; writes slump.json in --out")
+    s.add_argument("--mix", default="M1", help="M1, M2 or M3 (default: %(default)s)")
+    s.add_argument("--preset", default="quick", help="test, quick or paper (default: %(default)s)")
+    s.add_argument("--seed", type=int, default=1)
+    s.add_argument("--out", default="results/slump", help="result folder (default: %(default)s)")
+    s.add_argument("--vtk", action="store_true", help="write VTK files for ParaView")
+    s.set_defaults(func=cmd_slump)
 
     s = sub.add_parser("test", help="set up, then run the test suite (pytest; YADE's own --test and --check)",
                        prefix_chars="\0")

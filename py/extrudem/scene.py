@@ -1,0 +1,125 @@
+"""YADE-side building blocks shared by the scenarios: concrete material, filling, settling, watchdog."""
+import math
+import sys
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import hcss, packing
+from .validate import require
+
+
+@dataclass
+class Concrete:
+    """Handle of the concrete in a scene: its material, bodies and how they were made."""
+    mix: object
+    sizes: object          # mix.CoreSizes
+    material: object       # the HcssMat
+    ids: list = field(default_factory=list)
+    porosity: float = float("nan")
+    rounds: int = 0
+
+    def mass(self, omega):
+        return sum(omega.bodies[i].state.mass for i in self.ids if omega.bodies[i] is not None)
+
+
+def concrete_material(mix, sizes, **overrides):
+    """HcssMat for ``mix`` with the sizes' shell thickness; parameters from rheology at the mean core radius.
+
+    Particle density: the concrete's bulk density divided by (1 - porosity), so that the packing at
+    the target porosity weighs what the concrete weighs.
+    """
+    import yade
+    mean_core = float(np.mean(sizes.diameters)) / 2
+    attrs = hcss.contact_parameters(mix.rheology, mean_core, sizes.shell_thickness,
+                                    density=mix.density / (1.0 - sizes.porosity))
+    attrs.update(overrides)
+    return yade.HcssMat(label=f"concrete-{mix.name}", **attrs)
+
+
+def stable_timestep(concrete, omega, safety=0.2):
+    """safety * sqrt(m_min / k_core): the stiffest contact on the lightest particle."""
+    m_min = min(omega.bodies[i].state.mass for i in concrete.ids)
+    return safety * math.sqrt(m_min / concrete.material.coreKn)
+
+
+class Watchdog:
+    """Stops a run that blows up (non-finite or runaway energy) with a clear message; prints progress."""
+
+    def __init__(self, name, every_s=10.0, stream=sys.stderr):
+        self.name, self.every, self.stream = name, every_s, stream
+        self.start = self.last = time.time()
+
+    def check(self, omega, extra=""):
+        from yade import utils
+        kinetic = utils.kineticEnergy()
+        if not math.isfinite(kinetic) or kinetic > 1e6:
+            raise RuntimeError(f"{self.name}: the run blew up at t={omega.time:.4g} s, step {omega.iter} "
+                               f"(kinetic energy {kinetic:.3g} J); reduce the time step")
+        now = time.time()
+        if now - self.last >= self.every:
+            self.last = now
+            print(f"[{self.name}] t={omega.time:.3f} s, step {omega.iter}, {now - self.start:.0f} s wall {extra}",
+                  file=self.stream, flush=True)
+        return kinetic
+
+
+def settle(omega, watchdog, tolerance, max_time, chunk=200):
+    """Run until YADE's mean unbalanced-force ratio is below ``tolerance`` or ``max_time`` [s] passed."""
+    from yade import utils
+    t_end = omega.time + max_time
+    while True:
+        omega.run(chunk, True)
+        watchdog.check(omega)
+        unbalanced = utils.unbalancedForce()
+        if unbalanced < tolerance or omega.time >= t_end:
+            return unbalanced
+
+
+def add_particles(omega, material, centres, radii):
+    import yade
+    from yade import utils
+    return omega.bodies.append([utils.sphere(tuple(c), float(r), material=material) for c, r in zip(centres, radii)])
+
+
+def fill(omega, concrete, region, watchdog, tolerance, max_time_per_round, extension=3.0, max_rounds=8, seed=1):
+    """Fill ``region`` (packing.Frustum/Stack) to its top with the concrete's particles (module doc).
+
+    Rounds of RSA in the space above the settled material, drawing sizes from the grading sample,
+    each followed by settling, until the settled material reaches the top; then the particles whose
+    centres lie above the top are removed. Walls must be in the scene. Sets concrete.ids,
+    concrete.porosity (true void fraction) and concrete.rounds.
+    """
+    pool = np.asarray(concrete.sizes.outer_radii, float)
+    for r in (pool.min(), pool.max()):
+        hcss.check_particle(concrete.material, float(r))
+    rng = np.random.default_rng(seed)
+    tall = packing.extend_upwards(region, extension)
+    for rounds in range(1, max_rounds + 1):
+        existing = _current(omega, concrete.ids)
+        z_min = region.z_bottom if not len(existing[1]) else float(np.max(existing[0][:, 2] + existing[1]))
+        draw = pool[rng.permutation(len(pool))]
+        centres, placed = packing.rsa(tall, draw, z_min=z_min, z_max=tall.z_top, existing=existing, seed=seed + rounds)
+        concrete.ids += add_particles(omega, concrete.material, centres, placed)
+        settle(omega, watchdog, tolerance, max_time_per_round)
+        pos, rad = _current(omega, concrete.ids)
+        if np.max(pos[:, 2]) >= region.z_top:
+            break
+    concrete.rounds = rounds
+    pos, rad = _current(omega, concrete.ids)
+    for i, z in zip(list(concrete.ids), pos[:, 2]):
+        if z > region.z_top:
+            omega.bodies.erase(i)
+    concrete.ids = [i for i, z in zip(concrete.ids, pos[:, 2]) if z <= region.z_top]
+    pos, rad = _current(omega, concrete.ids)
+    concrete.porosity = packing.void_fraction(region, pos, rad, seed=seed)
+    return concrete
+
+
+def _current(omega, ids):
+    if not ids:
+        return np.empty((0, 3)), np.empty(0)
+    pos = np.array([omega.bodies[i].state.pos for i in ids])
+    rad = np.array([omega.bodies[i].shape.radius for i in ids])
+    return pos, rad

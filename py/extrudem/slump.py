@@ -1,0 +1,134 @@
+"""The slump test (paper Secs. 2.2, 3.3.1): ASTM C143 cone, lifted at 0.06 m/s for 5 s, flow until rest.
+
+``build()`` adds the base, the cone and the concrete to YADE's ``O`` and returns a handle;
+``run()`` lifts the cone, lets the concrete flow and returns the measurements (SI units):
+
+* slump [m]: cone height minus the highest point of the slumped concrete (max of z + r);
+* slump flow [m]: mean of the spread's diameters along x and y, each taken between the 0.5th and
+  99.5th percentiles of the particles' outer extents (so that one stray particle does not count);
+* the normal contact forces against height in the filled cone before lifting, for the calibration.
+"""
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import mix as mixes
+from . import packing, scene, walls
+from .validate import require
+
+CONE = {"top_diameter": 0.100, "bottom_diameter": 0.200, "height": 0.300}  # ASTM C143 [m]
+LIFT_SPEED = 0.06  # [m/s], paper Sec. 3.3.1
+LIFT_TIME = 5.0    # [s]
+
+# Resolution presets: coarse-graining factor on all sizes, settling tolerance (mean unbalanced-force
+# ratio; paper 1e-5), time caps [s of simulated time].
+PRESETS = {
+    "test": dict(scale=4.0, d_cut_mm=2.36, tolerance=2e-2, fill_time=0.6, flow_time=1.5, lift_time=LIFT_TIME),
+    "quick": dict(scale=2.5, d_cut_mm=2.36, tolerance=5e-3, fill_time=1.0, flow_time=3.0, lift_time=LIFT_TIME),
+    "paper": dict(scale=1.0, d_cut_mm=2.36, tolerance=1e-5, fill_time=5.0, flow_time=10.0, lift_time=LIFT_TIME),
+}
+
+
+def preset(name):
+    require("preset", name, name in PRESETS, f"one of {sorted(PRESETS)}")
+    return dict(PRESETS[name])
+
+
+@dataclass
+class Slump:
+    """Handle of a slump scene."""
+    concrete: scene.Concrete
+    cone_ids: list
+    base_id: int
+    region: packing.Frustum
+    settings: dict
+    lift: object = None
+    forces_before_lift: np.ndarray = field(default_factory=lambda: np.empty((0, 2)))
+
+
+def build(omega, mix_name="M1", preset_name="test", seed=1, rheology=None, material_overrides=None, watchdog=None):
+    """Base, cone and settled concrete in ``omega``; ``rheology`` replaces the mix's (a hcss.Rheology)."""
+    import dataclasses
+    import yade
+    from yade import utils
+    settings = preset(preset_name)
+    mix = mixes.get_mix(mix_name)
+    if rheology is not None:
+        mix = dataclasses.replace(mix, rheology=rheology)
+    h, rt, rb = CONE["height"], CONE["top_diameter"] / 2, CONE["bottom_diameter"] / 2
+    region = packing.Frustum(0.0, h, rb, rt)
+    sizes = mixes.core_sizes(mix, region.volume, settings["d_cut_mm"], scale=settings["scale"], seed=seed)
+    material = scene.concrete_material(mix, sizes, **(material_overrides or {}))
+    omega.materials.append(material)
+    wall_mat = yade.FrictMat(label="walls", density=7800.0)
+    omega.materials.append(wall_mat)
+    base = omega.bodies.append(utils.wall(0.0, axis=2, sense=1, material=wall_mat))
+    cone = omega.bodies.append(walls.frustum_facets(0.0, h, rb, rt, wall_mat))
+    engines, law = scene.hcss.engines(damping=0.0)
+    omega.engines = engines
+    concrete = scene.Concrete(mix, sizes, material)
+    watchdog = watchdog or scene.Watchdog(f"slump {mix_name}")
+    # settle with Cundall's numerical damping (a packing step, not the test itself)
+    omega.engines[-1].damping = 0.3
+    omega.dt = 1e-6
+    concrete.ids = []
+    # time step from the lightest particle once sizes are known
+    probe = scene.add_particles(omega, material, [(0, 0, -1)], [min(sizes.outer_radii)])
+    omega.dt = 0.2 * math.sqrt(omega.bodies[probe[0]].state.mass / material.coreKn)
+    omega.bodies.erase(probe[0])
+    scene.fill(omega, concrete, region, watchdog, settings["tolerance"], settings["fill_time"], seed=seed)
+    omega.engines[-1].damping = 0.0
+    handle = Slump(concrete, list(cone), base, region, settings)
+    handle.forces_before_lift = contact_forces_by_height(omega)
+    return handle
+
+
+def contact_forces_by_height(omega):
+    """(height of the contact point [m], normal force [N]) of every particle-particle contact."""
+    import yade
+    rows = [(i.geom.contactPoint[2], i.phys.normalForce.norm()) for i in omega.interactions
+            if i.isReal and isinstance(i.phys, yade.HcssPhys) and not i.phys.wallContact]
+    return np.array(rows) if rows else np.empty((0, 2))
+
+
+def run(omega, handle, watchdog=None):
+    import yade
+    watchdog = watchdog or scene.Watchdog("slump")
+    c, s = handle.concrete, handle.settings
+    mass0 = c.mass(omega)
+    t0 = time.time()
+    lift = yade.TranslationEngine(ids=handle.cone_ids, translationAxis=(0, 0, 1), velocity=LIFT_SPEED)
+    omega.engines = omega.engines[:-1] + [lift, omega.engines[-1]]
+    t_lift_end = omega.time + s["lift_time"]
+    while omega.time < t_lift_end:
+        omega.run(500, True)
+        watchdog.check(omega, "(lifting the cone)")
+    lift.dead = True
+    for i in handle.cone_ids:
+        omega.bodies.erase(i)
+    unbalanced = scene.settle(omega, watchdog, s["tolerance"], s["flow_time"])
+    pos, rad = scene._current(omega, c.ids)
+    top = float(np.max(pos[:, 2] + rad))
+    diameters = []
+    for axis in (0, 1):
+        lo = np.percentile(pos[:, axis] - rad, 0.5)
+        hi = np.percentile(pos[:, axis] + rad, 99.5)
+        diameters.append(hi - lo)
+    return {
+        "slump_m": CONE["height"] - top,
+        "slump_flow_m": float(np.mean(diameters)),
+        "flow_diameters_m": [float(d) for d in diameters],
+        "mass_before_kg": mass0,
+        "mass_after_kg": c.mass(omega),
+        "particles": len(c.ids),
+        "porosity": c.porosity,
+        "shell_thickness_m": c.sizes.shell_thickness,
+        "scale": c.sizes.scale,
+        "unbalanced_force": float(unbalanced),
+        "simulated_time_s": omega.time,
+        "steps": omega.iter,
+        "time_step_s": omega.dt,
+        "wall_time_s": time.time() - t0,
+    }
