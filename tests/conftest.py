@@ -10,6 +10,9 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
+# One OpenMP thread unless asked otherwise: DEM runs are chaotic, and a fixed summation order
+# makes every in-process YADE run repeatable (tests/test_threads.py covers 1 vs 2 threads).
+os.environ.setdefault("OMP_NUM_THREADS", "1")
 sys.path.insert(0, str(ROOT / "py"))
 
 if not os.environ.get("YADE_PREFIX"):

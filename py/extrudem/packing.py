@@ -82,8 +82,9 @@ def extend_upwards(region, factor):
     return Stack(tuple(parts) + (extra,))
 
 
-def void_fraction(region, centres, radii, samples=200000, seed=1):
-    """Fraction of ``region`` covered by no sphere (overlaps counted once), by Monte-Carlo sampling.
+def void_fraction(region, centres, radii, samples=200000, seed=1, margin=0.0):
+    """Fraction of ``region`` covered by no sphere (overlaps counted once), by Monte-Carlo sampling,
+    at points at least ``margin`` [m] inside the walls (a bulk value, free of the wall layers).
 
     The standard error is sqrt(p(1-p)/samples), about 0.0007 for p = 0.1 and the default samples.
     """
@@ -91,7 +92,7 @@ def void_fraction(region, centres, radii, samples=200000, seed=1):
     rng = np.random.default_rng(seed)
     rxy = _horizontal_extent(region)
     points = rng.uniform((-rxy, -rxy, region.z_bottom), (rxy, rxy, region.z_top), (samples, 3))
-    points = points[region.contains(points, 0.0)]
+    points = points[region.contains(points, margin)]
     tree = cKDTree(centres)
     rmax = float(np.max(radii))
     covered = np.zeros(len(points), bool)

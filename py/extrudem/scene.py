@@ -89,7 +89,8 @@ def fill(omega, concrete, region, watchdog, tolerance, max_time_per_round, exten
     Rounds of RSA in the space above the settled material, drawing sizes from the grading sample,
     each followed by settling, until the settled material reaches the top; then the particles whose
     centres lie above the top are removed. Walls must be in the scene. Sets concrete.ids,
-    concrete.porosity (true void fraction) and concrete.rounds.
+    concrete.porosity (true void fraction in the bulk, one particle diameter away from the
+    walls and the top) and concrete.rounds.
     """
     pool = np.asarray(concrete.sizes.outer_radii, float)
     for r in (pool.min(), pool.max()):
@@ -113,7 +114,8 @@ def fill(omega, concrete, region, watchdog, tolerance, max_time_per_round, exten
             omega.bodies.erase(i)
     concrete.ids = [i for i, z in zip(concrete.ids, pos[:, 2]) if z <= region.z_top]
     pos, rad = _current(omega, concrete.ids)
-    concrete.porosity = packing.void_fraction(region, pos, rad, seed=seed)
+    # bulk porosity: away from the walls and the trimmed top by one mean particle diameter
+    concrete.porosity = packing.void_fraction(region, pos, rad, seed=seed, margin=2 * float(np.mean(rad)))
     return concrete
 
 
