@@ -42,6 +42,15 @@ def cmd_slump(args):
     _exec(argv, runtime.yade_environment())
 
 
+def cmd_extrude(args):
+    runtime.run_setup(quiet=True)
+    script = runtime.ROOT / "scenarios" / "extrude.py"
+    argv = runtime.yade_command("-n", "-x", script, "--mix", args.mix, "--nozzle", args.nozzle, "--preset", args.preset,
+                                "--seed", args.seed, "--out", args.out, "--vtk", int(args.vtk),
+                                "--piston-speed", args.piston_speed, "--conveyor-speed", args.conveyor_speed)
+    _exec(argv, runtime.yade_environment())
+
+
 def cmd_test(args):
     runtime.run_setup()
     argv = [runtime.PYTHON, "-m", "pytest", str(runtime.ROOT / "tests"), *args.pytest_args]
@@ -78,6 +87,17 @@ def build_parser():
     s.add_argument("--out", default="results/slump", help="result folder (default: %(default)s)")
     s.add_argument("--vtk", action="store_true", help="write VTK files for ParaView")
     s.set_defaults(func=cmd_slump)
+
+    s = sub.add_parser("extrude", help="piston extrusion through a nozzle; writes extrusion.json and force.csv in --out")
+    s.add_argument("--mix", default="M1", help="M1, M2 or M3 (default: %(default)s)")
+    s.add_argument("--nozzle", type=int, default=20, help="outlet diameter [mm]: 15, 20, 25, 30, 35 (default: %(default)s)")
+    s.add_argument("--preset", default="quick", help="test, quick or paper (default: %(default)s)")
+    s.add_argument("--piston-speed", type=float, default=0.015, help="[m/s] (paper's simulation: %(default)s)")
+    s.add_argument("--conveyor-speed", type=float, default=0.020, help="[m/s] (paper's simulation: %(default)s)")
+    s.add_argument("--seed", type=int, default=1)
+    s.add_argument("--out", default="results/extrude", help="result folder (default: %(default)s)")
+    s.add_argument("--vtk", action="store_true", help="write VTK files for ParaView")
+    s.set_defaults(func=cmd_extrude)
 
     s = sub.add_parser("test", help="set up, then run the test suite (pytest; YADE's own --test and --check)",
                        prefix_chars="\0")

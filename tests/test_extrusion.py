@@ -1,0 +1,46 @@
+"""Piston extrusion at the `test` preset: the force rises as the outlet narrows; the narrowest outlet
+(ratio a = 3 to the largest aggregate) clogs, the widest (a = 7) does not."""
+import numpy as np
+import pytest
+
+from extrudem import extrusion
+
+
+@pytest.fixture(scope="module")
+def runs():
+    import yade
+    out = {}
+    for nozzle in (15, 35):
+        yade.O.reset()
+        handle = extrusion.build(yade.O, "M1", nozzle, "test")
+        mass = handle.concrete.mass(yade.O)
+        out[nozzle] = (extrusion.run(yade.O, handle), mass, handle.concrete.mass(yade.O))
+    yade.O.reset()
+    return out
+
+
+def test_force_rises_as_the_outlet_narrows(runs):
+    narrow, wide = runs[15][0], runs[35][0]
+    assert narrow["ratio_a"] == pytest.approx(15 / 4.75)
+    # the piston force over the second half of the run, sampled every 0.1 s like the load cell
+    half = len(narrow["time_s"]) // 2
+    assert np.mean(narrow["piston_force_N"][half:]) > 1.5 * np.mean(wide["piston_force_N"][half:])
+    assert np.diff(narrow["time_s"]) == pytest.approx(0.1, abs=0.011)
+
+
+def test_narrowest_outlet_clogs_and_the_widest_does_not(runs):
+    assert runs[15][0]["clogged"] is True
+    assert runs[35][0]["clogged"] is False
+    assert runs[35][0]["extruded_mass_kg"][-1] > 2 * runs[15][0]["extruded_mass_kg"][-1]
+
+
+def test_mass_is_conserved(runs):
+    for result, before, after in runs.values():
+        assert after == pytest.approx(before, rel=1e-12)
+        assert 0 <= result["extruded_mass_kg"][-1] <= before
+
+
+def test_bad_nozzle_is_rejected_before_building(O):
+    with pytest.raises(ValueError, match=r"nozzle_mm=60: must be in \[5, 50\) mm"):
+        extrusion.build(O, "M1", 60, "test")
+    assert len(O.bodies) == 0
