@@ -67,3 +67,8 @@ target_compile_options(extrudem PRIVATE ${yade_flags})
 # YADE's symbols come from libyade.so, which YADE loads RTLD_GLOBAL before its plugins.
 message(STATUS "extrudem: ${CMAKE_CXX_COMPILER} with YADE's flags from ${commands_file}")
 file(WRITE "${CMAKE_BINARY_DIR}/yade-flags.txt" "${yade_flags}\n")
+
+# CGAL (header-only) for the scanner's alpha shapes; its exact predicates need GMP and MPFR.
+find_library(GMP_LIBRARY gmp REQUIRED)
+find_library(MPFR_LIBRARY mpfr REQUIRED)
+target_link_libraries(extrudem PRIVATE ${MPFR_LIBRARY} ${GMP_LIBRARY})

@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import mix as mixes
-from . import packing, scene, walls
+from . import packing, scanner, scene, walls
 from .validate import require
 
 BARREL_DIAMETER = 0.050   # [m], Sec. 2.4
@@ -110,14 +110,30 @@ def run(omega, handle, watchdog=None):
                                float(mass[pos[:, 2] < 0].sum())))
     t, force, extruded = map(np.array, zip(*handle.samples))
     verdict = clogging(t, force, extruded, c.mix.density, s["piston_speed"])
+    filament = filament_geometry(omega, c.ids)
     return {
         "outlet_diameter_m": handle.outlet_diameter,
         "ratio_a": handle.outlet_diameter / (mixes.D_MAX_MM * 1e-3),
         "time_s": t.tolist(), "piston_force_N": force.tolist(), "extruded_mass_kg": extruded.tolist(),
-        "clogged": verdict["clogged"], "clogging": verdict,
+        "clogged": verdict["clogged"], "clogging": verdict, **filament,
         "particles": len(c.ids), "porosity": c.porosity, "shell_thickness_m": c.sizes.shell_thickness,
         "time_step_s": omega.dt, "wall_time_s": time.time() - wall0,
     }
+
+
+def filament_geometry(omega, ids):
+    """The scanner on the particles below the outlet: width profile, mean width, middle cross-section."""
+    profile, width = scanner.scan(omega, ids, z_max=0.0)
+    below = [omega.bodies[i] for i in ids if omega.bodies[i].state.pos[2] < 0.0]
+    section = {"area": 0.0, "width": 0.0, "height": 0.0}
+    if below:
+        pos = np.array([b.state.pos for b in below])
+        rad = np.array([b.shape.radius for b in below])
+        middle = 0.5 * (np.min(pos[:, 0]) + np.max(pos[:, 0]))
+        section = scanner.section_contour(pos, rad, middle)
+        section.pop("edges")
+    return {"filament_mean_width_m": width, "width_profile": [[s.center, s.width] for s in profile],
+            "middle_section": section}
 
 
 def clogging(t, force, extruded, bulk_density, piston_speed, window=0.5, flow_fraction=0.1):
