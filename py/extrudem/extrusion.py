@@ -101,8 +101,10 @@ def run(omega, handle, watchdog=None):
     t0, wall0 = omega.time, time.time()
     steps_per_sample = max(1, int(round(SAMPLE_PERIOD / omega.dt)))
     handle.samples = []
+    inertial = 0.0
     while omega.time - t0 < s["duration"] - 1e-12:
         omega.run(steps_per_sample, True)
+        inertial = max(inertial, scene.inertial_number(omega, c.ids, handle.region.z_top))
         watchdog.check(omega, f"(piston force {omega.forces.f(handle.piston_id)[2]:.3g} N)")
         pos = np.array([omega.bodies[i].state.pos for i in c.ids])
         mass = np.array([omega.bodies[i].state.mass for i in c.ids])
@@ -117,6 +119,7 @@ def run(omega, handle, watchdog=None):
         "time_s": t.tolist(), "piston_force_N": force.tolist(), "extruded_mass_kg": extruded.tolist(),
         "clogged": verdict["clogged"], "clogging": verdict, **filament,
         "particles": len(c.ids), "porosity": c.porosity, "shell_thickness_m": c.sizes.shell_thickness,
+        "max_inertial_number": inertial, "density_scaling": 1.0,
         "time_step_s": omega.dt, "wall_time_s": time.time() - wall0,
     }
 

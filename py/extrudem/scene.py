@@ -65,6 +65,15 @@ class Watchdog:
         return kinetic
 
 
+def inertial_number(omega, ids, height, gravity=9.81):
+    """Global inertial number I = v_rms / sqrt(P / rho) of the particles (GDR MiDi's I = gamma_dot d /
+    sqrt(P/rho) with the shear rate estimated as v_rms / d), P = rho g height / 2 the mean
+    hydrostatic pressure of a layer ``height`` [m] thick. I < 1e-3: quasi-static; I < 0.1: dense flow."""
+    bodies = [omega.bodies[i] for i in ids if omega.bodies[i] is not None]
+    v2 = np.mean([b.state.vel.squaredNorm() for b in bodies])
+    return float(math.sqrt(v2) / math.sqrt(gravity * height / 2))
+
+
 def settle(omega, watchdog, tolerance, max_time, chunk=200):
     """Run until YADE's mean unbalanced-force ratio is below ``tolerance`` or ``max_time`` [s] passed."""
     from yade import utils

@@ -102,9 +102,11 @@ def run(omega, handle, watchdog=None):
     lift = yade.TranslationEngine(ids=handle.cone_ids, translationAxis=(0, 0, 1), velocity=LIFT_SPEED)
     omega.engines = omega.engines[:-1] + [lift, omega.engines[-1]]
     t_lift_end = omega.time + s["lift_time"]
+    inertial = 0.0
     while omega.time < t_lift_end:
         omega.run(500, True)
         watchdog.check(omega, "(lifting the cone)")
+        inertial = max(inertial, scene.inertial_number(omega, c.ids, CONE["height"]))
     lift.dead = True
     for i in handle.cone_ids:
         omega.bodies.erase(i)
@@ -127,6 +129,9 @@ def run(omega, handle, watchdog=None):
         "shell_thickness_m": c.sizes.shell_thickness,
         "scale": c.sizes.scale,
         "unbalanced_force": float(unbalanced),
+        "max_inertial_number": inertial,
+        "regime": "quasi-static" if inertial < 1e-3 else ("dense flow" if inertial < 0.1 else "collisional"),
+        "density_scaling": 1.0,
         "simulated_time_s": omega.time,
         "steps": omega.iter,
         "time_step_s": omega.dt,
