@@ -1,7 +1,8 @@
 # Piston extrusion through a 45-degree nozzle onto a conveyor (paper Secs. 2.4, 3.3.2), as a YADE script.
 #
 #   bin/yade-extrudem -n -x scenarios/extrude.py --mix M1 --nozzle 20 --preset quick --out results/extrude-M1-D20
-#   bin/yade-extrudem-batch nozzles.table scenarios/extrude.py   (columns: mix nozzle preset seed out vtk ...)
+#   bin/yade-extrudem-batch nozzles.table scenarios/extrude.py   (columns: mix nozzle preset seed out vtk ...;
+#   strings quoted, as YADE tables hold Python expressions: 'M1')
 #
 # Writes OUT/extrusion.json (clogging verdict and its numbers, run data) and OUT/force.csv
 # (time [s], piston force [N], extruded mass [kg], every 0.1 s).

@@ -1,7 +1,8 @@
 # The slump test of the paper (ASTM C143 cone lifted at 0.06 m/s for 5 s), as a YADE script.
 #
 #   bin/yade-extrudem -n -x scenarios/slump.py --mix M1 --preset quick --out results/slump-M1
-#   bin/yade-extrudem-batch slump.table scenarios/slump.py     (columns: mix preset seed out vtk)
+#   bin/yade-extrudem-batch slump.table scenarios/slump.py     (columns: mix preset seed out vtk;
+#   strings quoted, as YADE tables hold Python expressions: 'M1')
 #
 # Writes OUT/slump.json (slump, slump flow [m], mass, porosity, run data) and
 # OUT/contact_forces.csv (height [m], normal force [N] of every contact before the lift).

@@ -28,3 +28,23 @@ def test_debian_python3_imports_yade_with_our_classes():
     proc = subprocess.run([runtime.PYTHON, "-c", "import yade; print(yade.Law2_ScGeom_HcssPhys_HardCoreSoftShell().effects)"],
                           env=runtime.yade_environment(), capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0 and "[]" in proc.stdout, proc.stderr[-2000:]
+
+
+def test_scenario_runs_from_a_batch_table_and_a_rerun_resumes(tmp_path):
+    """yade-batch with our scenario script: parameters from the table, results written, reruns skip."""
+    # YADE tables hold Python expressions: strings are quoted
+    (tmp_path / "slump.table").write_text(f"description mix preset out\nm3 'M3' 'test' '{tmp_path}/m3'\n")
+    script = tmp_path / "slump.py"  # a user's copy: yade-batch writes its logs beside the script
+    script.write_text((runtime.ROOT / "scenarios" / "slump.py").read_text())
+    proc = subprocess.run([str(BIN / "yade-extrudem-batch"), "slump.table", "slump.py"], capture_output=True, text=True,
+                          timeout=600, cwd=tmp_path)
+    assert proc.returncode == 0, proc.stdout[-2000:]
+    result = tmp_path / "m3" / "slump.json"
+    assert result.is_file()
+    import json
+    assert json.loads(result.read_text())["mix"] == "M3"
+    stamp = result.stat().st_mtime_ns
+    again = subprocess.run(runtime.yade_command("-n", "-x", script, "--mix", "M3", "--out", tmp_path / "m3"),
+                           env=runtime.yade_environment(), capture_output=True, text=True, timeout=600)
+    assert again.returncode == 0 and "nothing to do" in again.stdout
+    assert result.stat().st_mtime_ns == stamp
