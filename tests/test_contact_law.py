@@ -38,11 +38,17 @@ def full_cycle(driver, p):
     driver.leg(MINUS_X, p.df + 0.05e-3 + 0.2e-3)  # new contact, virgin loading again
 
 
-def test_particle_pair_follows_the_documented_law_through_every_stage(O):
+def cycled_pair():
+    """Two equal particles driven through full_cycle(); returns the driver and the contact's parameters."""
     m = kin.material()
     driver, ids = kin.pair_scene(m, m)
     p = ref.particle_pair(m, m, 2.5e-3, 2.5e-3)
     full_cycle(driver, p)
+    return driver, p
+
+
+def test_particle_pair_follows_the_documented_law_through_every_stage(O):
+    driver, p = cycled_pair()
     rows = driver.rows
     assert compare_with_reference(rows, p) > 10000
     stages = {r["stage"] for r in rows if r["real"]}
@@ -64,10 +70,7 @@ def test_particle_pair_follows_the_documented_law_through_every_stage(O):
 
 
 def test_rupture_at_df_deletes_the_interaction_and_recontact_starts_afresh(O):
-    m = kin.material()
-    driver, ids = kin.pair_scene(m, m)
-    p = ref.particle_pair(m, m, 2.5e-3, 2.5e-3)
-    full_cycle(driver, p)
+    driver, p = cycled_pair()
     rows = driver.rows
     # the interaction is real at every step with a gap below D_f and gone at the first one beyond
     broke = next(k for k in range(1, len(rows)) if rows[k - 1]["real"] and not rows[k]["real"] and k > 4000)

@@ -25,7 +25,8 @@ class Rheology:
 
 
 def contact_parameters(rheology, core_radius, shell_thickness, density, coordination=6.0,
-                       unloading_ratio=10.0, core_ratio=10.0, shear_ratio=0.5, contact_angle=0.0):
+                       unloading_ratio=10.0, core_ratio=10.0, shear_ratio=0.5, contact_angle=0.0,
+                       bridge_core_radius=None):
     """HcssMat attributes derived from measured rheology and particle size, step by step.
 
     1. Paste area of a contact: A = pi R^2 (R = ``core_radius`` [m], equal particles).
@@ -38,7 +39,10 @@ def contact_parameters(rheology, core_radius, shell_thickness, density, coordina
     4. Tensile yield of the bridge F_0 = tau_0 A (the paste yields in tension at its shear yield
        stress, Tresca); F_max,ten = F_max,comp (paper: equal "in theory").
     5. Bridge volume: each particle shares its shell V_s = 4/3 pi ((R+W)^3 - R^3) evenly among
-       ``coordination`` bridges, each bridge drawing on two particles: V_liq = 2 V_s / z.
+       ``coordination`` bridges, each bridge drawing on two particles: V_liq = 2 V_s / z, with R =
+       ``bridge_core_radius`` (default ``core_radius``). One material holds one V_liq: for a graded
+       sample pass the smallest core, whose bridges hold the least paste and whose V_liq/r^3 is the
+       largest, so that D_f > D_1 holds for every particle.
     6. Stiffnesses: the shell's virgin loading slope is 2 F_max,comp / W per shell; elastic
        unloading is ``unloading_ratio`` times steeper (paste is nearly incompressible once yielded);
        the core ``core_ratio`` times stiffer than the elastic shell; shear stiffness
@@ -53,7 +57,9 @@ def contact_parameters(rheology, core_radius, shell_thickness, density, coordina
     require("unloading_ratio", unloading_ratio, unloading_ratio >= 1, ">= 1")
     area = math.pi * core_radius ** 2
     f_comp = math.sqrt(3.0) * rheology.dynamic_yield_stress * area
-    shell_volume = 4.0 / 3.0 * math.pi * ((core_radius + shell_thickness) ** 3 - core_radius ** 3)
+    rb = core_radius if bridge_core_radius is None else bridge_core_radius
+    require("bridge_core_radius", rb, rb > 0, "> 0 m")
+    shell_volume = 4.0 / 3.0 * math.pi * ((rb + shell_thickness) ** 3 - rb ** 3)
     shell_kn = unloading_ratio * 2.0 * f_comp / shell_thickness
     return dict(
         density=density,

@@ -17,7 +17,8 @@ class Concrete:
     sizes: object          # mix.CoreSizes
     material: object       # the HcssMat
     ids: list = field(default_factory=list)
-    porosity: float = float("nan")
+    porosity: float = float("nan")       # true void fraction in the bulk
+    pfc_porosity: float = float("nan")   # 1 - (particle volume, centres inside) / container volume
     rounds: int = 0
 
     def mass(self, omega):
@@ -25,7 +26,8 @@ class Concrete:
 
 
 def concrete_material(mix, sizes, **overrides):
-    """HcssMat for ``mix`` with the sizes' shell thickness; parameters from rheology at the mean core radius.
+    """HcssMat for ``mix`` with the sizes' shell thickness; parameters from rheology at the mean core
+    radius, the bridge volume at the smallest (see hcss.contact_parameters, step 5).
 
     Particle density: the concrete's bulk density divided by (1 - porosity), so that the packing at
     the target porosity weighs what the concrete weighs.
@@ -33,7 +35,8 @@ def concrete_material(mix, sizes, **overrides):
     import yade
     mean_core = float(np.mean(sizes.diameters)) / 2
     attrs = hcss.contact_parameters(mix.rheology, mean_core, sizes.shell_thickness,
-                                    density=mix.density / (1.0 - sizes.porosity))
+                                    density=mix.density / (1.0 - sizes.porosity),
+                                    bridge_core_radius=float(np.min(sizes.diameters)) / 2)
     attrs.update(overrides)
     return yade.HcssMat(label=f"concrete-{mix.name}", **attrs)
 
@@ -125,6 +128,8 @@ def fill(omega, concrete, region, watchdog, tolerance, max_time_per_round, exten
     pos, rad = _current(omega, concrete.ids)
     # bulk porosity: away from the walls and the trimmed top by one mean particle diameter
     concrete.porosity = packing.void_fraction(region, pos, rad, seed=seed, margin=2 * float(np.mean(rad)))
+    inside = region.contains(pos, 0.0)
+    concrete.pfc_porosity = 1.0 - float(np.sum(4 / 3 * math.pi * rad[inside] ** 3)) / region.volume
     return concrete
 
 

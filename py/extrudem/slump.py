@@ -126,6 +126,7 @@ def run(omega, handle, watchdog=None):
         "mass_after_kg": c.mass(omega),
         "particles": len(c.ids),
         "porosity": c.porosity,
+        "pfc_porosity": c.pfc_porosity,
         "shell_thickness_m": c.sizes.shell_thickness,
         "scale": c.sizes.scale,
         "unbalanced_force": float(unbalanced),
