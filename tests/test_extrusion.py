@@ -44,3 +44,25 @@ def test_bad_nozzle_is_rejected_before_building(O):
     with pytest.raises(ValueError, match=r"nozzle_mm=60: must be in \[5, 50\) mm"):
         extrusion.build(O, "M1", 60, "test")
     assert len(O.bodies) == 0
+
+
+def test_scenario_script_writes_results_and_vtk_for_paraview(tmp_path):
+    import json
+    import subprocess
+
+    import vtk
+
+    from extrudem import runtime
+    out = tmp_path / "run"
+    proc = subprocess.run([str(runtime.ROOT / "bin" / "extrudem"), "extrude", "--nozzle", "35", "--preset", "test",
+                           "--out", str(out), "--vtk"], capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    result = json.loads((out / "extrusion.json").read_text())
+    lines = (out / "force.csv").read_text().splitlines()
+    assert lines[0] == "time_s,piston_force_N,extruded_mass_kg" and len(lines) == len(result["time_s"]) + 1
+    spheres = sorted((out / "vtk").glob("extrude-spheres.*.vtu"), key=lambda p: int(p.suffixes[0][1:]))
+    assert spheres
+    reader = vtk.vtkXMLUnstructuredGridReader()
+    reader.SetFileName(str(spheres[-1]))
+    reader.Update()
+    assert reader.GetOutput().GetNumberOfPoints() == result["particles"]
