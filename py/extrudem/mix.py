@@ -88,12 +88,21 @@ class Mix:
         return v["sand"] / sum(v.values())
 
 
-# The paper's mixes: FM (Sec. 2.1, Table 1), rheology (Table 2), binder proportions (Sec. 2.1).
-MIXES = {
-    "M1": Mix("M1", 3.3, Rheology(1118.7, 338.8, 139.0), provenance="Sun et al. Table 1, Table 2, Sec. 2.1"),
-    "M2": Mix("M2", 2.9, Rheology(1070.5, 319.8, 93.7), provenance="Sun et al. Table 1, Table 2, Sec. 2.1"),
-    "M3": Mix("M3", 2.5, Rheology(999.0, 290.4, 90.0), provenance="Sun et al. Table 1, Table 2, Sec. 2.1"),
-}
+def _paper_mixes():
+    """The paper's mixes from the bundled data (data/paper): FM and proportions (Sec. 2.1, Table 1),
+    rheology (Table 2)."""
+    from . import data
+    observations, _, mixes = data.bundled()
+    value = {(o.experiment, o.mix): o.value for o in observations}
+    return {name: Mix(name, m["fineness_modulus"],
+                      Rheology(value["static_yield_stress", name], value["dynamic_yield_stress", name],
+                               value["plastic_viscosity", name]),
+                      water_binder=m["water_binder"], sand_binder=m["sand_binder"],
+                      provenance=f"{m['provenance']}; rheology Sun et al. Table 2")
+            for name, m in mixes.items()}
+
+
+MIXES = _paper_mixes()
 
 
 def get_mix(name):
