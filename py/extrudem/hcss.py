@@ -26,7 +26,7 @@ class Rheology:
 
 def contact_parameters(rheology, core_radius, shell_thickness, density, coordination=6.0,
                        unloading_ratio=10.0, core_ratio=10.0, shear_ratio=0.5, contact_angle=0.0,
-                       bridge_core_radius=None):
+                       bridge_core_radius=None, max_comp_force=None):
     """HcssMat attributes derived from measured rheology and particle size, step by step.
 
     1. Paste area of a contact: A = pi R^2 (R = ``core_radius`` [m], equal particles).
@@ -35,7 +35,8 @@ def contact_parameters(rheology, core_radius, shell_thickness, density, coordina
     3. Compressive force at which the paste between two cores yields:
        F_max,comp = sqrt(3) tau_0 A — von Mises: a Bingham paste yields in uniaxial compression at
        sqrt(3) times its shear yield stress. This is the *starting value*; the slump calibration
-       (paper Sec. 3.3.1, Eq. 5) replaces it.
+       (paper Sec. 3.3.1, Eq. 5; :mod:`extrudem.calibration`) replaces it: pass ``max_comp_force``
+       [N] and the stiffnesses of step 6 follow it.
     4. Tensile yield of the bridge F_0 = tau_0 A (the paste yields in tension at its shear yield
        stress, Tresca); F_max,ten = F_max,comp (paper: equal "in theory").
     5. Bridge volume: each particle shares its shell V_s = 4/3 pi ((R+W)^3 - R^3) evenly among
@@ -56,7 +57,8 @@ def contact_parameters(rheology, core_radius, shell_thickness, density, coordina
     require("coordination", coordination, coordination >= 1, ">= 1")
     require("unloading_ratio", unloading_ratio, unloading_ratio >= 1, ">= 1")
     area = math.pi * core_radius ** 2
-    f_comp = math.sqrt(3.0) * rheology.dynamic_yield_stress * area
+    f_comp = math.sqrt(3.0) * rheology.dynamic_yield_stress * area if max_comp_force is None else max_comp_force
+    require("max_comp_force", f_comp, f_comp > 0, "> 0 N")
     rb = core_radius if bridge_core_radius is None else bridge_core_radius
     require("bridge_core_radius", rb, rb > 0, "> 0 m")
     shell_volume = 4.0 / 3.0 * math.pi * ((rb + shell_thickness) ** 3 - rb ** 3)

@@ -25,7 +25,7 @@ class Concrete:
         return sum(omega.bodies[i].state.mass for i in self.ids if omega.bodies[i] is not None)
 
 
-def concrete_material(mix, sizes, **overrides):
+def concrete_material(mix, sizes, max_comp_force=None, **overrides):
     """HcssMat for ``mix`` with the sizes' shell thickness; parameters from rheology at the mean core
     radius, the bridge volume at the smallest (see hcss.contact_parameters, step 5).
 
@@ -36,7 +36,8 @@ def concrete_material(mix, sizes, **overrides):
     mean_core = float(np.mean(sizes.diameters)) / 2
     attrs = hcss.contact_parameters(mix.rheology, mean_core, sizes.shell_thickness,
                                     density=mix.density / (1.0 - sizes.porosity),
-                                    bridge_core_radius=float(np.min(sizes.diameters)) / 2)
+                                    bridge_core_radius=float(np.min(sizes.diameters)) / 2,
+                                    max_comp_force=max_comp_force)
     attrs.update(overrides)
     return yade.HcssMat(label=f"concrete-{mix.name}", **attrs)
 

@@ -48,8 +48,10 @@ class Slump:
     forces_before_lift: np.ndarray = field(default_factory=lambda: np.empty((0, 2)))
 
 
-def build(omega, mix_name="M1", preset_name="test", seed=1, rheology=None, material_overrides=None, watchdog=None):
-    """Base, cone and settled concrete in ``omega``; ``rheology`` replaces the mix's (a hcss.Rheology)."""
+def build(omega, mix_name="M1", preset_name="test", seed=1, rheology=None, max_comp_force=None,
+          material_overrides=None, watchdog=None):
+    """Base, cone and settled concrete in ``omega``; ``rheology`` replaces the mix's (a hcss.Rheology),
+    ``max_comp_force`` [N] the starting F_max,comp (a calibrated value)."""
     import dataclasses
     import yade
     from yade import utils
@@ -60,7 +62,7 @@ def build(omega, mix_name="M1", preset_name="test", seed=1, rheology=None, mater
     h, rt, rb = CONE["height"], CONE["top_diameter"] / 2, CONE["bottom_diameter"] / 2
     region = packing.Frustum(0.0, h, rb, rt)
     sizes = mixes.core_sizes(mix, region.volume, settings["d_cut_mm"], scale=settings["scale"], seed=seed)
-    material = scene.concrete_material(mix, sizes, **(material_overrides or {}))
+    material = scene.concrete_material(mix, sizes, max_comp_force, **(material_overrides or {}))
     omega.materials.append(material)
     wall_mat = yade.FrictMat(label="walls", density=7800.0)
     omega.materials.append(wall_mat)

@@ -1,0 +1,55 @@
+"""Slump calibration: Eq. (5) against hand-worked values, the yield height, the band peaks."""
+import math
+
+import numpy as np
+import pytest
+
+from extrudem import calibration
+
+
+def test_eq5_at_the_base_and_the_top_by_hand():
+    # base: r_z = 0.1, (H - Z) = 0.3: tau = 2200*9.81/6 * 0.3/0.01 * (0.01 + 0.005 + 0.0025)
+    assert calibration.cone_stress(0.0, 2200.0) == pytest.approx(2200 * 9.81 / 6 * 30 * 0.0175)  # 1888.4 Pa
+    assert calibration.cone_stress(0.0, 2200.0) == pytest.approx(1888.425)
+    assert calibration.cone_stress(0.3, 2200.0) == 0.0
+    # mid-height: r_z = 0.075: 2200*9.81/6 * 0.15/0.005625 * (0.005625 + 0.00375 + 0.0025)
+    assert calibration.cone_stress(0.15, 2200.0) == pytest.approx(2200 * 9.81 / 6 * (0.15 / 0.005625) * 0.011875)
+
+
+def test_eq5_is_the_weight_above_over_the_area_halved():
+    z, rho = 0.08, 2300.0
+    r_z = 0.1 - 0.05 * z / 0.3
+    weight = rho * 9.81 * math.pi * (0.3 - z) / 3 * (r_z ** 2 + r_z * 0.05 + 0.05 ** 2)
+    assert calibration.cone_stress(z, rho) == pytest.approx(weight / (math.pi * r_z ** 2) / 2)
+
+
+def test_yield_height_solves_eq5():
+    z = calibration.yield_height(338.8, 2218.8)  # M1's dynamic yield stress, our density
+    assert 0 < z < 0.3
+    assert calibration.cone_stress(z, 2218.8) == pytest.approx(338.8, rel=1e-9)
+    assert calibration.yield_height(5000.0, 2218.8) == 0.0  # stiffer than the base stress: no slump
+    # a higher yield stress is reached lower in the cone
+    assert calibration.yield_height(600.0, 2218.8) < z
+
+
+def test_band_peaks_take_the_mean_of_the_largest_forces_per_10_mm():
+    heights = np.array([0.001, 0.002, 0.009, 0.011, 0.012, 0.025])
+    forces = np.array([1.0, 3.0, 2.0, 10.0, 20.0, 7.0])
+    bands = calibration.band_peak_forces(heights, forces, band=0.01, top=2)
+    assert [round(c, 4) for c, _ in bands] == [0.005, 0.015, 0.025]
+    assert [f for _, f in bands] == [2.5, 15.0, 7.0]
+    assert calibration.calibrated_force(heights, forces, 0.013, top=2) == 15.0
+
+
+def test_calibrate_runs_the_four_steps_with_a_simulation_callback():
+    from extrudem import mix
+    m = mix.get_mix("M1")
+    rng = np.random.default_rng(0)
+    h = rng.uniform(0, 0.3, 5000)
+    f = 0.1 * (0.3 - h) + rng.uniform(0, 0.001, 5000)  # forces growing with depth
+    result = calibration.calibrate(m, lambda mix_: (h, f))
+    z = result["yield_height_m"]
+    assert result["stress_at_yield_height_Pa"] == pytest.approx(m.rheology.dynamic_yield_stress)
+    band = np.floor(z / 0.01)
+    top10 = np.sort(f[np.floor(h / 0.01) == band])[::-1][:10]
+    assert result["max_comp_force_N"] == pytest.approx(top10.mean())
