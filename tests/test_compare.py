@@ -1,0 +1,44 @@
+"""Comparison rows and summaries on hand-made observations."""
+import math
+
+import pytest
+
+from extrudem import compare, data
+
+
+def obs(experiment, value, unit, mix="M1", nozzle="", uncertainty="", bound=""):
+    return f"{experiment},{mix},{nozzle},,{value},{unit},{uncertainty},{bound},test,\n"
+
+
+def load(tmp_path, *rows):
+    path = tmp_path / "o.csv"
+    path.write_text("experiment,mix,nozzle_mm,time_s,value,unit,uncertainty,bound,provenance,note\n" + "".join(rows))
+    return data.load_observations(path)
+
+
+def test_residuals_relative_errors_and_uncertainty(tmp_path):
+    o = load(tmp_path, obs("slump", 140, "mm", uncertainty=10), obs("slump", 155, "mm", mix="M2"))
+    predicted = {"M1": 0.163, "M2": 0.150}
+    t = compare.compare(o, lambda ob: predicted[ob.mix])
+    m1, m2 = t.iloc[0], t.iloc[1]
+    assert m1.residual == pytest.approx(0.023)
+    assert m1.relative_error == pytest.approx(0.023 / 0.140)  # the paper's 16 %, here against 140 mm
+    assert m1.residual_over_uncertainty == pytest.approx(2.3)
+    assert bool(m1.fails) is True               # 23 mm off with 10 mm uncertainty
+    assert math.isnan(m2.residual_over_uncertainty)
+    assert bool(m2.fails) is False              # 3.2 % off, below the 10 % tolerance
+    s = compare.summary(t)
+    assert s.iloc[0].observations == 2 and s.iloc[0].failing == 1
+
+
+def test_bounds_are_met_or_measured_from_the_bound(tmp_path):
+    o = load(tmp_path, obs("extrusion_force", 200, "N", nozzle=15, bound="lower"))
+    assert compare.compare(o, lambda ob: 250.0).iloc[0].residual == 0
+    assert compare.compare(o, lambda ob: 150.0).iloc[0].residual == pytest.approx(-50.0)
+
+
+def test_missing_predictions_are_left_out_of_the_summary(tmp_path):
+    o = load(tmp_path, obs("slump", 140, "mm"), obs("clogging", 1, "flag", nozzle=15))
+    t = compare.compare(o, lambda ob: 0.0 if ob.experiment == "clogging" else None)
+    assert t.iloc[1].residual == -1.0
+    assert compare.summary(t).observations.sum() == 1
