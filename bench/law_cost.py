@@ -9,7 +9,6 @@
 # all bodies held still, so both laws evaluate identical geometry at every step; what differs
 # is only the contact law. Reports InteractionLoop time per interaction and step, and the ratio.
 import argparse
-import json
 import sys
 import time
 

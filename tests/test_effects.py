@@ -1,6 +1,5 @@
 """The effect slot of the law, proven with rolling resistance."""
 import numpy as np
-import pytest
 import yade
 from yade import O as omega
 

@@ -1,7 +1,6 @@
 """The foundation: YADE 2025.2.0 built from source, our plugin loaded, set-up errors explained."""
 import json
 import os
-import shutil
 import subprocess
 from pathlib import Path
 

@@ -1,7 +1,5 @@
 """Slump test at the `test` preset: mass conserved, slump falling as the yield stress rises."""
-import dataclasses
 
-import numpy as np
 import pytest
 
 from extrudem import hcss, mix, slump

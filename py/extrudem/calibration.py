@@ -11,7 +11,6 @@
    of the highest 10 points"); the band containing Z_y gives F_max,comp.
 All in SI units.
 """
-import math
 
 import numpy as np
 from scipy.optimize import brentq

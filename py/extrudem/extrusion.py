@@ -85,7 +85,7 @@ def build(omega, mix_name="M1", nozzle_mm=20, preset_name="test", piston_speed=0
     watchdog = watchdog or scene.Watchdog(f"extrusion {mix_name} D{nozzle_mm}")
     scene.fill(omega, concrete, region, watchdog, settings["tolerance"], settings["fill_time"], extension=2.5, seed=seed)
     omega.engines[-1].damping = 0.0
-    pos, rad = scene._current(omega, concrete.ids)
+    pos, rad = scene.positions_and_radii(omega, concrete.ids)
     piston = omega.bodies.append(utils.wall(float(np.max(pos[:, 2] + rad)), axis=2, sense=-1, material=wall_mat))
     return Extrusion(concrete, list(nozzle_ids), bottom, piston, conveyor, region, d, settings)
 

@@ -10,11 +10,10 @@
    (0.1) sets the shell thickness, see :func:`extrudem.mix.core_sizes`.
 """
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
-from .validate import require
 
 
 @dataclass(frozen=True)

@@ -7,7 +7,6 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import hcss, packing
-from .validate import require
 
 
 @dataclass
@@ -91,7 +90,6 @@ def settle(omega, watchdog, tolerance, max_time, chunk=200):
 
 
 def add_particles(omega, material, centres, radii):
-    import yade
     from yade import utils
     return omega.bodies.append([utils.sphere(tuple(c), float(r), material=material) for c, r in zip(centres, radii)])
 
@@ -111,22 +109,22 @@ def fill(omega, concrete, region, watchdog, tolerance, max_time_per_round, exten
     rng = np.random.default_rng(seed)
     tall = packing.extend_upwards(region, extension)
     for rounds in range(1, max_rounds + 1):
-        existing = _current(omega, concrete.ids)
+        existing = positions_and_radii(omega, concrete.ids)
         z_min = region.z_bottom if not len(existing[1]) else float(np.max(existing[0][:, 2] + existing[1]))
         draw = pool[rng.permutation(len(pool))]
         centres, placed = packing.rsa(tall, draw, z_min=z_min, z_max=tall.z_top, existing=existing, seed=seed + rounds)
         concrete.ids += add_particles(omega, concrete.material, centres, placed)
         settle(omega, watchdog, tolerance, max_time_per_round)
-        pos, rad = _current(omega, concrete.ids)
+        pos, rad = positions_and_radii(omega, concrete.ids)
         if np.max(pos[:, 2]) >= region.z_top:
             break
     concrete.rounds = rounds
-    pos, rad = _current(omega, concrete.ids)
+    pos, rad = positions_and_radii(omega, concrete.ids)
     for i, z in zip(list(concrete.ids), pos[:, 2]):
         if z > region.z_top:
             omega.bodies.erase(i)
     concrete.ids = [i for i, z in zip(concrete.ids, pos[:, 2]) if z <= region.z_top]
-    pos, rad = _current(omega, concrete.ids)
+    pos, rad = positions_and_radii(omega, concrete.ids)
     # bulk porosity: away from the walls and the trimmed top by one mean particle diameter
     concrete.porosity = packing.void_fraction(region, pos, rad, seed=seed, margin=2 * float(np.mean(rad)))
     inside = region.contains(pos, 0.0)
@@ -134,7 +132,8 @@ def fill(omega, concrete, region, watchdog, tolerance, max_time_per_round, exten
     return concrete
 
 
-def _current(omega, ids):
+def positions_and_radii(omega, ids):
+    """(n, 3) positions and (n,) radii of the bodies ``ids``."""
     if not ids:
         return np.empty((0, 3)), np.empty(0)
     pos = np.array([omega.bodies[i].state.pos for i in ids])

@@ -113,7 +113,7 @@ def run(omega, handle, watchdog=None):
     for i in handle.cone_ids:
         omega.bodies.erase(i)
     unbalanced = scene.settle(omega, watchdog, s["tolerance"], s["flow_time"])
-    pos, rad = scene._current(omega, c.ids)
+    pos, rad = scene.positions_and_radii(omega, c.ids)
     top = float(np.max(pos[:, 2] + rad))
     diameters = []
     for axis in (0, 1):
