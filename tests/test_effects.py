@@ -1,5 +1,6 @@
 """The effect slot of the law, proven with rolling resistance."""
 import numpy as np
+import pytest
 import yade
 from yade import O as omega
 
@@ -51,3 +52,30 @@ def test_disabled_effect_changes_nothing(O):
     rows0, t0 = rolling_run([])[:2]
     rows1, t1 = rolling_run([yade.HcssRollingResistance(coefficient=0.2, enabled=False)])[:2]
     np.testing.assert_array_equal(t0, t1)
+
+
+def test_thixotropy_raises_the_break_away_force_with_the_time_at_rest(O):
+    rate, hold = 1000.0, 0.2  # [Pa/s], [s]
+    m = kin.material(shellKs=2500.0)
+    driver, ids = kin.pair_scene(m, m, effects=[yade.HcssThixotropy(rate=rate)])
+    p = ref.particle_pair(m, m, 2.5e-3, 2.5e-3)
+    driver.leg(MINUS_X, 0.05e-3 + 0.25e-3)
+    formed = next(r for r in driver.rows if r["real"])["time"]
+    omega.run(int(round(hold / kin.DT)), True)   # at rest
+    start = len(driver.rows)
+    driver.speed = 0.001
+    driver.leg((0.0, 1.0, 0.0), 0.05e-3)
+    shear = driver.rows[start:]
+    first_slip = next(k for k, r in enumerate(shear) if r["sliding"])
+    peak = max(np.linalg.norm(r["shear_force"]) for r in shear[:first_slip])
+    rest = shear[first_slip]["time"] - formed
+    assert rest > hold
+    assert peak == pytest.approx((p.tau_s + rate * rest) * p.area, rel=0.02)
+    assert peak > 1.15 * p.tau_s * p.area  # well above the break-away force without build-up
+    # flowing destroys the structure: the contact's rest time restarts
+    assert shear[-1]["phys"].restAge < 0.01
+
+
+def test_thixotropy_rate_is_validated():
+    with pytest.raises(ValueError, match=r"HcssThixotropy.rate=-1: must be in \[0, 1000\]"):
+        yade.HcssThixotropy(rate=-1)

@@ -51,7 +51,7 @@ class Driver:
     def record(self, direction):
         i = self.interaction()
         f = np.array(O.forces.f(self.mover))
-        row = dict(step=O.iter, real=i is not None, force=f, x=np.array(O.bodies[self.mover].state.pos),
+        row = dict(step=O.iter, time=O.time, real=i is not None, force=f, x=np.array(O.bodies[self.mover].state.pos),
                    vel=self.speed * direction)
         if i is not None:
             n = np.array(i.geom.normal)
