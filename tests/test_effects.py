@@ -79,3 +79,35 @@ def test_thixotropy_raises_the_break_away_force_with_the_time_at_rest(O):
 def test_thixotropy_rate_is_validated():
     with pytest.raises(ValueError, match=r"HcssThixotropy.rate=-1: must be in \[0, 1000\]"):
         yade.HcssThixotropy(rate=-1)
+
+
+def wall_slide(effects, speed=0.002):
+    m = kin.material()
+    driver, pid = kin.wall_scene(m, walls=dict(wallDampingRatio=0.0))
+    omega.engines[2].lawDispatcher.functors[0].effects = effects
+    driver.leg(MINUS_X, 0.05e-3 + 0.15e-3)
+    start = len(driver.rows)
+    driver.speed = speed
+    driver.leg((0.0, 1.0, 0.0), 0.2e-3)
+    return [r for r in driver.rows[start:] if r["sliding"]][5:], ref.particle_wall(m, 2.5e-3)
+
+
+def test_wall_slip_adds_the_interface_stress_to_the_wall_friction(O):
+    tau_i, eta_i, speed = 80.0, 2000.0, 0.002
+    plain, p = wall_slide([])
+    slip, _ = wall_slide([yade.HcssWallSlip(yieldStress=tau_i, viscousConstant=eta_i)], speed)
+    assert len(plain) > 100 and len(slip) > 100
+    for r in plain:  # the paper's wall: Coulomb friction 0.05 on the normal force
+        assert np.linalg.norm(r["shear_force"]) == pytest.approx(0.05 * r["normal_force"], rel=1e-6)
+    for r in slip:
+        expected = 0.05 * r["normal_force"] + (tau_i + eta_i * r["shear_speed"]) * p.area
+        assert np.linalg.norm(r["shear_force"]) == pytest.approx(expected, rel=1e-6)
+    # the sliding speed is YADE's ScGeom shear increment over dt (Ig2_Wall_Sphere_ScGeom scales the
+    # relative velocity at the contact by a few percent with the overlap)
+    assert slip[0]["shear_speed"] == pytest.approx(speed, rel=0.05)
+
+
+def test_wall_slip_leaves_particle_contacts_alone(O):
+    rows0, t0 = rolling_run([])[:2]
+    rows1, t1 = rolling_run([yade.HcssWallSlip(yieldStress=80.0)])[:2]
+    np.testing.assert_array_equal(t0, t1)

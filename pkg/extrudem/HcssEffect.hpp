@@ -33,6 +33,8 @@ struct HcssStrength {
 	Real shearViscosity;    //!< [N s/m], mu_p A / film
 	Real coreFriction;      //!< [-], tan(phi) on the core part of the normal force (wall: on all of it)
 	Real tensionScale;      //!< [-], multiplies the tension envelope
+	Real wallYield;         //!< [N], paste yield force at a wall, added to its Coulomb friction (0: the paper's walls)
+	Real wallViscosity;     //!< [N s/m], times the sliding speed at a wall (0: the paper's walls)
 };
 
 //! Forces of the contact in this step (compression positive); effects may add to them.

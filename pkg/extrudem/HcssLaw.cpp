@@ -83,6 +83,7 @@ inline HcssStrength Law2_ScGeom_HcssPhys_HardCoreSoftShell::strength(const HcssK
 	s.shearViscosity    = phys.plasticViscosity * phys.pasteArea / k.filmThickness;
 	s.coreFriction      = phys.wallContact ? phys.wallFriction : phys.tangensOfFrictionAngle;
 	s.tensionScale      = 1;
+	s.wallYield = s.wallViscosity = 0;
 	return s;
 }
 
@@ -117,7 +118,7 @@ inline Vector3r Law2_ScGeom_HcssPhys_HardCoreSoftShell::shearForce(const HcssKin
 	Fs -= phys.ks * k.shearIncrement; // elastic trial
 	Real limit;
 	if (k.wall) {
-		limit = s.coreFriction * math::max(normal, Real(0));
+		limit = s.coreFriction * math::max(normal, Real(0)) + s.wallYield + s.wallViscosity * k.shearSpeed;
 	} else {
 		const Real bridge = k.gap > 0 ? math::max(Real(0), 1 - k.gap / phys.ruptureDistance) : Real(1);
 		const Real paste  = phys.sliding ? s.shearYieldDynamic + s.shearViscosity * k.shearSpeed : s.shearYieldStatic;

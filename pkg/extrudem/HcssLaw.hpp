@@ -54,7 +54,8 @@ public:
 		"(:math:`v_t` the sliding speed, :math:`\\delta` the paste film between cores, bounded below by "
 		":math:`h_c/2`), scaled by :math:`1-s/D_f` across an open bridge; plus Coulomb friction "
 		":math:`\\tan\\varphi\\,\\max(0,F_e-F_{max,comp})` on the part carried by touching cores. At a wall: "
-		"Coulomb friction ``wallFriction`` on the whole normal force (the paper's walls).\n\n"
+		"Coulomb friction ``wallFriction`` on the whole normal force (the paper's walls), plus what effects put "
+		"in ``HcssStrength.wallYield`` [N] and ``wallViscosity`` [N·s/m] (zero by default).\n\n"
 		"**Effects.** ``effects`` lists optional :yref:`HcssEffect` objects, called with the kinematics and the "
 		"contact state before (strengths) and after (forces, torques) the parts above.",
 		((std::vector<shared_ptr<HcssEffect>>, effects, , , "Optional physical effects (:yref:`HcssEffect` subclasses), applied in order."))
