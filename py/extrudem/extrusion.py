@@ -79,9 +79,7 @@ def build(omega, mix_name="M1", nozzle_mm=20, preset_name="test", piston_speed=0
     omega.engines = engines
     omega.engines[-1].damping = 0.3  # packing only
     concrete = scene.Concrete(mix, sizes, material)
-    probe = scene.add_particles(omega, material, [(0, 0, -1)], [min(sizes.outer_radii)])
-    omega.dt = 0.2 * math.sqrt(omega.bodies[probe[0]].state.mass / material.coreKn)
-    omega.bodies.erase(probe[0])
+    omega.dt = scene.hcss.critical_timestep(material, float(min(sizes.diameters)) / 2)
     watchdog = watchdog or scene.Watchdog(f"extrusion {mix_name} D{nozzle_mm}")
     scene.fill(omega, concrete, region, watchdog, settings["tolerance"], settings["fill_time"], extension=2.5, seed=seed)
     omega.engines[-1].damping = 0.0

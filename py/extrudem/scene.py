@@ -41,12 +41,6 @@ def concrete_material(mix, sizes, max_comp_force=None, **overrides):
     return yade.HcssMat(label=f"concrete-{mix.name}", **attrs)
 
 
-def stable_timestep(concrete, omega, safety=0.2):
-    """safety * sqrt(m_min / k_core): the stiffest contact on the lightest particle."""
-    m_min = min(omega.bodies[i].state.mass for i in concrete.ids)
-    return safety * math.sqrt(m_min / concrete.material.coreKn)
-
-
 class Watchdog:
     """Stops a run that blows up (non-finite or runaway energy) with a clear message; prints progress."""
 

@@ -8,7 +8,6 @@
   99.5th percentiles of the particles' outer extents (so that one stray particle does not count);
 * the normal contact forces against height in the filled cone before lifting, for the calibration.
 """
-import math
 import time
 from dataclasses import dataclass, field
 
@@ -74,12 +73,8 @@ def build(omega, mix_name="M1", preset_name="test", seed=1, rheology=None, max_c
     watchdog = watchdog or scene.Watchdog(f"slump {mix_name}")
     # settle with Cundall's numerical damping (a packing step, not the test itself)
     omega.engines[-1].damping = 0.3
-    omega.dt = 1e-6
-    concrete.ids = []
-    # time step from the lightest particle once sizes are known
-    probe = scene.add_particles(omega, material, [(0, 0, -1)], [min(sizes.outer_radii)])
-    omega.dt = 0.2 * math.sqrt(omega.bodies[probe[0]].state.mass / material.coreKn)
-    omega.bodies.erase(probe[0])
+    # the stiffest contact (cores) on the lightest particle
+    omega.dt = scene.hcss.critical_timestep(material, float(min(sizes.diameters)) / 2)
     scene.fill(omega, concrete, region, watchdog, settings["tolerance"], settings["fill_time"], seed=seed)
     omega.engines[-1].damping = 0.0
     handle = Slump(concrete, list(cone), base, region, settings)
