@@ -11,7 +11,6 @@ Outputs every 0.1 s (the load cell's sampling): the force on the piston [N], the
 run the outflow is below ``flow_fraction`` of the flow the piston displaces (bulk density x barrel
 area x piston speed) while the piston force grows.
 """
-import dataclasses
 import math
 import time
 from dataclasses import dataclass, field
@@ -49,16 +48,13 @@ class Extrusion:
 
 def build(omega, mix_name="M1", nozzle_mm=20, preset_name="test", piston_speed=0.015, conveyor_speed=0.020,
           seed=1, rheology=None, watchdog=None):
-    import yade
     from yade import utils
     require("preset", preset_name, preset_name in PRESETS, f"one of {sorted(PRESETS)}")
     require("nozzle_mm", nozzle_mm, 5 <= nozzle_mm < 1e3 * BARREL_DIAMETER, f"in [5, {1e3 * BARREL_DIAMETER:g}) mm")
     require("piston_speed", piston_speed, 0 < piston_speed <= 0.2, "in (0, 0.2] m/s")
     require("conveyor_speed", conveyor_speed, 0 <= conveyor_speed <= 0.2, "in [0, 0.2] m/s")
     settings = dict(PRESETS[preset_name], piston_speed=piston_speed, conveyor_speed=conveyor_speed)
-    mix = mixes.get_mix(mix_name)
-    if rheology is not None:
-        mix = dataclasses.replace(mix, rheology=rheology)
+    mix = mixes.get_mix(mix_name, rheology)
     d = nozzle_mm * 1e-3
     R = BARREL_DIAMETER / 2
     z_cone = R - d / 2  # 45 degrees
@@ -68,21 +64,15 @@ def build(omega, mix_name="M1", nozzle_mm=20, preset_name="test", piston_speed=0
     sizes = mixes.core_sizes(mix, region.volume, settings["d_cut_mm"], scale=settings["scale"], seed=seed)
     material = scene.concrete_material(mix, sizes)
     omega.materials.append(material)
-    wall_mat = yade.FrictMat(label="walls", density=7800.0)
-    omega.materials.append(wall_mat)
+    wall_mat = scene.wall_material(omega)
     top = z_cone + 2.5 * settings["barrel_height"] + 0.05  # the walls reach above the RSA cloud
     nozzle_ids = omega.bodies.append(walls.frustum_facets(0.0, z_cone, d / 2, R, wall_mat)
                                      + walls.frustum_facets(z_cone, top, R, R, wall_mat))
     bottom = omega.bodies.append(utils.wall(0.0, axis=2, sense=1, material=wall_mat))
     conveyor = omega.bodies.append(utils.wall(-CONVEYOR_GAP, axis=2, sense=1, material=wall_mat))
-    engines, law = scene.hcss.engines()
-    omega.engines = engines
-    omega.engines[-1].damping = 0.3  # packing only
     concrete = scene.Concrete(mix, sizes, material)
-    omega.dt = scene.hcss.critical_timestep(material, float(min(sizes.diameters)) / 2)
-    watchdog = watchdog or scene.Watchdog(f"extrusion {mix_name} D{nozzle_mm}")
-    scene.fill(omega, concrete, region, watchdog, settings["tolerance"], settings["fill_time"], extension=2.5, seed=seed)
-    omega.engines[-1].damping = 0.0
+    scene.pack(omega, concrete, region, watchdog or scene.Watchdog(f"extrusion {mix_name} D{nozzle_mm}"), settings,
+               seed, extension=2.5)
     pos, rad = scene.positions_and_radii(omega, concrete.ids)
     piston = omega.bodies.append(utils.wall(float(np.max(pos[:, 2] + rad)), axis=2, sense=-1, material=wall_mat))
     return Extrusion(concrete, list(nozzle_ids), bottom, piston, conveyor, region, d, settings)

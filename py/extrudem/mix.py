@@ -14,6 +14,7 @@ Assumptions (each a choice where the paper is silent, see docs/scenarios.md):
 * **Densities.** Binder: the paper's blend (50 % cement, 15 % fly ash, 30 % GGBS, 5 % silica fume)
   with typical specific gravities 3.15, 2.30, 2.90, 2.20; sand 2.65; water 1.00; no air.
 """
+import dataclasses
 import math
 from dataclasses import dataclass, field
 
@@ -105,9 +106,10 @@ def _paper_mixes():
 MIXES = _paper_mixes()
 
 
-def get_mix(name):
+def get_mix(name, rheology=None):
+    """A paper mix by name; ``rheology`` (a hcss.Rheology) replaces its own."""
     require("mix", name, name in MIXES, f"one of {sorted(MIXES)}")
-    return MIXES[name]
+    return MIXES[name] if rheology is None else dataclasses.replace(MIXES[name], rheology=rheology)
 
 
 @dataclass

@@ -71,6 +71,25 @@ def inertial_number(omega, ids, height, gravity=9.81):
     return float(math.sqrt(v2) / math.sqrt(gravity * height / 2))
 
 
+def wall_material(omega):
+    """The walls' FrictMat (its contact values come from Ip2_FrictMat_HcssMat_HcssPhys, the paper's)."""
+    import yade
+    mat = yade.FrictMat(label="walls", density=7800.0)
+    omega.materials.append(mat)
+    return mat
+
+
+def pack(omega, concrete, region, watchdog, settings, seed=1, extension=3.0):
+    """YADE's engines with our law, then fill() with Cundall's numerical damping 0.3 (a packing step,
+    not the test itself), the time step from the stiffest contact (cores) on the lightest particle;
+    damping off again at the end. ``settings``: the preset's tolerance and fill_time."""
+    omega.engines, _ = hcss.engines(damping=0.3)
+    omega.dt = hcss.critical_timestep(concrete.material, float(min(concrete.sizes.diameters)) / 2)
+    fill(omega, concrete, region, watchdog, settings["tolerance"], settings["fill_time"], extension=extension, seed=seed)
+    omega.engines[-1].damping = 0.0
+    return concrete
+
+
 def settle(omega, watchdog, tolerance, max_time, chunk=200):
     """Run until YADE's mean unbalanced-force ratio is below ``tolerance`` or ``max_time`` [s] passed."""
     from yade import utils

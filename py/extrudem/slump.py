@@ -51,32 +51,19 @@ def build(omega, mix_name="M1", preset_name="test", seed=1, rheology=None, max_c
           material_overrides=None, watchdog=None):
     """Base, cone and settled concrete in ``omega``; ``rheology`` replaces the mix's (a hcss.Rheology),
     ``max_comp_force`` [N] the starting F_max,comp (a calibrated value)."""
-    import dataclasses
-    import yade
     from yade import utils
     settings = preset(preset_name)
-    mix = mixes.get_mix(mix_name)
-    if rheology is not None:
-        mix = dataclasses.replace(mix, rheology=rheology)
+    mix = mixes.get_mix(mix_name, rheology)
     h, rt, rb = CONE["height"], CONE["top_diameter"] / 2, CONE["bottom_diameter"] / 2
     region = packing.Frustum(0.0, h, rb, rt)
     sizes = mixes.core_sizes(mix, region.volume, settings["d_cut_mm"], scale=settings["scale"], seed=seed)
     material = scene.concrete_material(mix, sizes, max_comp_force, **(material_overrides or {}))
     omega.materials.append(material)
-    wall_mat = yade.FrictMat(label="walls", density=7800.0)
-    omega.materials.append(wall_mat)
+    wall_mat = scene.wall_material(omega)
     base = omega.bodies.append(utils.wall(0.0, axis=2, sense=1, material=wall_mat))
     cone = omega.bodies.append(walls.frustum_facets(0.0, h, rb, rt, wall_mat))
-    engines, law = scene.hcss.engines(damping=0.0)
-    omega.engines = engines
     concrete = scene.Concrete(mix, sizes, material)
-    watchdog = watchdog or scene.Watchdog(f"slump {mix_name}")
-    # settle with Cundall's numerical damping (a packing step, not the test itself)
-    omega.engines[-1].damping = 0.3
-    # the stiffest contact (cores) on the lightest particle
-    omega.dt = scene.hcss.critical_timestep(material, float(min(sizes.diameters)) / 2)
-    scene.fill(omega, concrete, region, watchdog, settings["tolerance"], settings["fill_time"], seed=seed)
-    omega.engines[-1].damping = 0.0
+    scene.pack(omega, concrete, region, watchdog or scene.Watchdog(f"slump {mix_name}"), settings, seed)
     handle = Slump(concrete, list(cone), base, region, settings)
     handle.forces_before_lift = contact_forces_by_height(omega)
     return handle
