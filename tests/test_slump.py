@@ -1,4 +1,5 @@
 """Slump test at the `test` preset: mass conserved, slump falling as the yield stress rises."""
+import math
 
 import pytest
 
@@ -10,27 +11,33 @@ def run(O, factor):
     rheology = hcss.Rheology(base.static_yield_stress * factor, base.dynamic_yield_stress * factor,
                              base.plastic_viscosity)
     O.reset()
-    handle = slump.build(O, "M1", "test", seed=1, rheology=rheology)
+    # F_max,comp held at the order the slump calibration gives at this preset (0.53 N, issue 5's note),
+    # so that only the yield stresses change; the porosity adjustment then fills the cone to its top
+    handle = slump.build(O, "M1", "test", seed=1, rheology=rheology, max_comp_force=0.5)
     return handle, slump.run(O, handle)
 
 
 def test_slump_falls_as_the_yield_stress_rises_and_mass_is_conserved(O):
-    slumps, porosities = [], []
+    slumps = []
     flows = []
     for factor in (0.25, 1.0, 4.0):  # far apart: a coarse packing's slump scatters by ~2 cm with the seed
         handle, r = run(O, factor)
         assert r["mass_after_kg"] == pytest.approx(r["mass_before_kg"], rel=1e-12)
         assert len(handle.forces_before_lift) > r["particles"]
+        # porosity at the target (PFC's definition, within one particle), and so the specimen
+        # weighs what the mix's concrete filling the cone weighs (bulk density x cone volume)
+        one = 4 / 3 * math.pi * float(max(handle.concrete.sizes.outer_radii)) ** 3 / handle.region.volume
+        assert r["porosity_reached"] and r["pfc_porosity"] == pytest.approx(0.1, abs=0.005), (factor, r)
+        cone_mass = mix.get_mix("M1").density * handle.region.volume
+        assert r["mass_before_kg"] == pytest.approx(cone_mass, rel=0.005 / 0.9 + one)
+        assert r["fill_height_m"] == pytest.approx(slump.CONE["height"], abs=0.02)  # full to the top
         assert 0 < r["porosity"] < 0.3
-        porosities.append(r["porosity"])
         slumps.append(r["slump_m"])
         flows.append(r["slump_flow_m"])
         assert 0 < r["slump_m"] < slump.CONE["height"]
         assert r["slump_flow_m"] > slump.CONE["bottom_diameter"] * 0.9
     assert slumps[0] > slumps[1] > slumps[2], slumps
     assert flows[0] > flows[1] > flows[2], flows
-    # a weaker paste lets the same weight squeeze the shells further: a denser packing
-    assert porosities[0] < porosities[1] < porosities[2], porosities
 
 
 def test_bad_preset_and_mix_are_rejected_before_building(O):

@@ -106,7 +106,8 @@ def run(omega, handle, watchdog=None):
         "ratio_a": handle.outlet_diameter / (mixes.D_MAX_MM * 1e-3),
         "time_s": t.tolist(), "piston_force_N": force.tolist(), "extruded_mass_kg": extruded.tolist(),
         "clogged": verdict["clogged"], "clogging": verdict, **filament,
-        "particles": len(c.ids), "porosity": c.porosity, "pfc_porosity": c.pfc_porosity, "shell_thickness_m": c.sizes.shell_thickness,
+        "particles": len(c.ids), "porosity": c.porosity, "pfc_porosity": c.pfc_porosity,
+        "porosity_reached": c.porosity_reached, "fill_height_m": c.fill_height, "shell_thickness_m": c.sizes.shell_thickness,
         "max_inertial_number": inertial, "density_scaling": 1.0,
         "time_step_s": omega.dt, "wall_time_s": time.time() - wall0,
     }

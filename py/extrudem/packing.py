@@ -5,9 +5,13 @@
 2. settling under gravity until the mean unbalanced-force ratio falls below a tolerance
    (paper: 1e-5; the presets may use larger ones and say so);
 3. more rounds of RSA and settling until the material reaches the container's top, then the
-   particles whose centres lie above it are removed. The porosity reported is the true void
-   fraction (volume covered by no particle, overlapping shells counted once); the target porosity
-   (0.1) sets the shell thickness, see :func:`extrudem.mix.core_sizes`.
+   particles whose centres lie above it are removed;
+4. porosity brought to the target (0.1, PFC's definition: 1 - particle volume / container volume,
+   overlaps not removed) by adding particles (insertion with overlapping shells under a lid) or
+   removing them (highest first): :func:`extrudem.scene.adjust_porosity`. The target also sets the
+   shell thickness (:func:`extrudem.mix.core_sizes`) and the particle density, so that a specimen at
+   the target weighs what the concrete does. The true void fraction (volume covered by no
+   particle, overlaps counted once) is reported beside it.
 """
 import math
 from dataclasses import dataclass
@@ -41,6 +45,11 @@ class Frustum:
         return ((z - pad >= self.z_bottom) & (z + pad <= self.z_top)
                 & (r + pad * math.sqrt(1 + slope ** 2) <= self.radius_at(z)))
 
+    def below(self, z):
+        """The frustum cut at height ``z`` (itself when z is above its top)."""
+        z = min(float(z), self.z_top)
+        return Frustum(self.z_bottom, z, self.r_bottom, float(self.radius_at(z)), self.x0, self.y0)
+
     @property
     def volume(self):
         h = self.z_top - self.z_bottom
@@ -62,6 +71,10 @@ class Stack:
     @property
     def volume(self):
         return sum(part.volume for part in self.parts)
+
+    def below(self, z):
+        """The stack cut at height ``z``."""
+        return Stack(tuple(p.below(z) for p in self.parts if p.z_bottom < z))
 
     @property
     def z_bottom(self):
@@ -106,12 +119,16 @@ def _horizontal_extent(region):
     return max(max(p.r_bottom, p.r_top) for p in parts)
 
 
-def rsa(region, radii, z_min=None, z_max=None, existing=None, seed=1, tries_per_particle=300):
+def rsa(region, radii, z_min=None, z_max=None, existing=None, seed=1, tries_per_particle=300, overlap=0.0,
+        skip_jammed=False):
     """Random sequential addition of spheres (largest first) in ``region`` between ``z_min`` and
     ``z_max``, overlapping neither each other nor the ``existing`` (centres, radii).
 
     Returns (centres (m, 3), radii (m,)) of the spheres placed; it stops at the first sphere that
     finds no free place in ``tries_per_particle`` random trials (the cloud is then jammed).
+    ``overlap`` [m] > 0 lets a sphere overlap each neighbour by up to that depth (insertion into a
+    dense packing; keep it below the shells' thickness so that cores never meet); with
+    ``skip_jammed`` a sphere that finds no place is left out and the next one tried.
     """
     rng = np.random.default_rng(seed)
     radii = np.sort(np.asarray(radii, float))[::-1]
@@ -124,25 +141,28 @@ def rsa(region, radii, z_min=None, z_max=None, existing=None, seed=1, tries_per_
     n_old = len(old_r)
     if n_old:
         cell = max(cell, 2 * np.max(old_r))
-    radii = np.concatenate([np.asarray(old_r, float), radii])
+    todo = radii
+    radii = np.concatenate([np.asarray(old_r, float), radii])  # by placement: old ones, then the placed
     centres = np.empty((len(radii), 3))
     centres[:n_old] = old_c
     for j in range(n_old):
         grid.setdefault(tuple((centres[j] // cell).astype(int)), []).append(j)
     placed = n_old
-    for r in radii[n_old:]:
+    for r in todo:
         candidates = rng.uniform(lo, hi, (tries_per_particle, 3))
         candidates = candidates[region.contains(candidates, r)]
         for c in candidates:
             key = tuple((c // cell).astype(int))
             near = [j for dx in (-1, 0, 1) for dy in (-1, 0, 1) for dz in (-1, 0, 1)
                     for j in grid.get((key[0] + dx, key[1] + dy, key[2] + dz), ())]
-            if near and np.any(np.sum((centres[near] - c) ** 2, axis=1) < (r + radii[near]) ** 2):
+            if near and np.any(np.sum((centres[near] - c) ** 2, axis=1) < (r + radii[near] - overlap) ** 2):
                 continue
             grid.setdefault(key, []).append(placed)
             centres[placed] = c
+            radii[placed] = r
             placed += 1
             break
         else:
-            break
+            if not skip_jammed:
+                break
     return centres[n_old:placed], radii[n_old:placed]

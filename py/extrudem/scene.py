@@ -17,8 +17,12 @@ class Concrete:
     material: object       # the HcssMat
     ids: list = field(default_factory=list)
     porosity: float = float("nan")       # true void fraction in the bulk
-    pfc_porosity: float = float("nan")   # 1 - (particle volume, centres inside) / container volume
+    pfc_porosity: float = float("nan")   # 1 - particle volume / container volume (scene.pfc_porosity)
     rounds: int = 0
+    removed: int = 0                     # particles removed to bring pfc_porosity to the target
+    added: int = 0                       # particles inserted to bring pfc_porosity to the target
+    fill_height: float = float("nan")    # top of the settled material [m] (highest z + r)
+    porosity_reached: bool = False       # pfc_porosity within one particle of the target
 
     def mass(self, omega):
         return sum(omega.bodies[i].state.mass for i in self.ids if omega.bodies[i] is not None)
@@ -137,12 +141,82 @@ def fill(omega, concrete, region, watchdog, tolerance, max_time_per_round, exten
         if z > region.z_top:
             omega.bodies.erase(i)
     concrete.ids = [i for i, z in zip(concrete.ids, pos[:, 2]) if z <= region.z_top]
+    adjust_porosity(omega, concrete, region, concrete.sizes.porosity, watchdog, tolerance, max_time_per_round, seed=seed)
+    settle(omega, watchdog, tolerance, max_time_per_round)
     pos, rad = positions_and_radii(omega, concrete.ids)
-    # bulk porosity: away from the walls and the trimmed top by one mean particle diameter
-    concrete.porosity = packing.void_fraction(region, pos, rad, seed=seed, margin=2 * float(np.mean(rad)))
-    inside = region.contains(pos, 0.0)
-    concrete.pfc_porosity = 1.0 - float(np.sum(4 / 3 * math.pi * rad[inside] ** 3)) / region.volume
+    concrete.fill_height = float(np.max(pos[:, 2] + rad))
+    # bulk porosity: away from the walls and the top by one mean particle diameter
+    concrete.porosity = packing.void_fraction(region.below(concrete.fill_height), pos, rad, seed=seed, margin=2 * float(np.mean(rad)))
+    concrete.pfc_porosity = pfc_porosity(region, pos, rad)
+    concrete.porosity_reached = abs(concrete.pfc_porosity - concrete.sizes.porosity) <= POROSITY_TOLERANCE
     return concrete
+
+
+def pfc_porosity(region, pos, rad):
+    """PFC's porosity of the filled container: 1 - (volume of its particles, overlaps not removed) /
+    container volume. All the specimen's particles count, also those whose centres sit a little
+    outside a wall they press into."""
+    return 1.0 - float(np.sum(4 / 3 * math.pi * rad ** 3)) / region.volume
+
+
+POROSITY_TOLERANCE = 0.005  # |PFC porosity - target| accepted after the adjustment
+
+
+def adjust_porosity(omega, concrete, region, target, watchdog, tolerance, max_time, rounds=10, seed=1,
+                    tolerance_porosity=None):
+    """The paper's last packing step: PFC's porosity of the full container brought to ``target`` by
+    adding or removing particles. PFC's porosity counts the particles' volumes with their overlaps,
+    so at the target the particles hold (1 - target) of the container's volume and weigh what the
+    mix's concrete filling it weighs (scene.concrete_material's density).
+
+    * Too loose (strong shells): particles are inserted into the packing with their shells overlapping
+      their neighbours' by up to 1.5 shell thicknesses, 0.1 more each round up to 1.9 (cores stay
+      apart), under a lid at the container's top, then settled; the lid is removed. Up to
+      ``rounds`` rounds, until within ``tolerance_porosity`` (default POROSITY_TOLERANCE).
+    * Too dense (weak shells squeezed by the weight): the surplus is removed, highest first; the
+      material's top then lies below the container's (concrete.fill_height says where).
+    """
+    from yade import utils
+    tolerance_porosity = POROSITY_TOLERANCE if tolerance_porosity is None else tolerance_porosity
+    pool = np.asarray(concrete.sizes.outer_radii, float)
+    rng = np.random.default_rng(seed)
+    for k in range(rounds):
+        pos, rad = positions_and_radii(omega, concrete.ids)
+        volumes = 4 / 3 * math.pi * rad ** 3
+        surplus = float(np.sum(volumes)) - (1.0 - target) * region.volume
+        if surplus >= -tolerance_porosity * region.volume:
+            break
+        draw, need = [], -surplus
+        while need > 0.5 * 4 / 3 * math.pi * pool.min() ** 3:
+            r = float(pool[rng.integers(len(pool))])
+            draw.append(r)
+            need -= 4 / 3 * math.pi * r ** 3
+        if not draw:
+            break
+        centres, placed = packing.rsa(region, draw, existing=(pos, rad), seed=seed + 100 + k,
+                                      overlap=min(1.5 + 0.1 * k, 1.9) * concrete.sizes.shell_thickness,
+                                      skip_jammed=True)
+        if not len(placed):
+            break
+        lid = omega.bodies.append(utils.wall(region.z_top, axis=2, sense=-1, material=omega.materials["walls"]))
+        concrete.ids += add_particles(omega, concrete.material, centres, placed)
+        concrete.added += len(placed)
+        settle(omega, watchdog, tolerance, max_time)
+        omega.bodies.erase(lid)
+    pos, rad = positions_and_radii(omega, concrete.ids)
+    volumes = 4 / 3 * math.pi * rad ** 3
+    surplus = float(np.sum(volumes)) - (1.0 - target) * region.volume
+    order = np.argsort(-(pos[:, 2] + rad))
+    removed = 0
+    for k in order:
+        if surplus < 0.5 * volumes[k]:
+            break
+        omega.bodies.erase(concrete.ids[k])
+        surplus -= volumes[k]
+        removed += 1
+    gone = set(int(concrete.ids[k]) for k in order[:removed])
+    concrete.ids = [i for i in concrete.ids if i not in gone]
+    concrete.removed = removed
 
 
 def positions_and_radii(omega, ids):

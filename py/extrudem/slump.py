@@ -3,7 +3,9 @@
 ``build()`` adds the base, the cone and the concrete to YADE's ``O`` and returns a handle;
 ``run()`` lifts the cone, lets the concrete flow and returns the measurements (SI units):
 
-* slump [m]: cone height minus the highest point of the slumped concrete (max of z + r);
+* slump [m]: height of the specimen before lifting (its top, max of z + r: the cone's 300 mm, or
+  less when the porosity adjustment removed particles, see scene.adjust_porosity) minus the
+  highest point of the slumped concrete;
 * slump flow [m]: mean of the spread's diameters along x and y, each taken between the 0.5th and
   99.5th percentiles of the particles' outer extents (so that one stray particle does not count);
 * the normal contact forces against height in the filled cone before lifting, for the calibration.
@@ -103,7 +105,8 @@ def run(omega, handle, watchdog=None):
         hi = np.percentile(pos[:, axis] + rad, 99.5)
         diameters.append(hi - lo)
     return {
-        "slump_m": CONE["height"] - top,
+        "slump_m": c.fill_height - top,
+        "fill_height_m": c.fill_height,
         "slump_flow_m": float(np.mean(diameters)),
         "flow_diameters_m": [float(d) for d in diameters],
         "mass_before_kg": mass0,
@@ -111,6 +114,9 @@ def run(omega, handle, watchdog=None):
         "particles": len(c.ids),
         "porosity": c.porosity,
         "pfc_porosity": c.pfc_porosity,
+        "porosity_target": c.sizes.porosity,
+        "porosity_reached": c.porosity_reached,
+        "particles_removed": c.removed,
         "shell_thickness_m": c.sizes.shell_thickness,
         "scale": c.sizes.scale,
         "unbalanced_force": float(unbalanced),
