@@ -1,35 +1,29 @@
 # The slump test of the paper (ASTM C143 cone lifted at 0.06 m/s for 5 s), as a YADE script.
 #
 #   bin/yade-extrudem -n -x scenarios/slump.py --mix M1 --preset quick --out results/slump-M1
-#   bin/yade-extrudem-batch slump.table scenarios/slump.py     (columns: mix preset seed out vtk;
-#   strings quoted, as YADE tables hold Python expressions: 'M1')
+#   bin/yade-extrudem-batch slump.table scenarios/slump.py     (columns: mix preset seed out vtk
+#   data comp_factor effects; strings quoted, as YADE tables hold Python expressions: 'M1')
 #
+# --data DIR: a dataset's mixes (default: the paper's); --comp-factor: F_max,comp as a multiple of the
+# von Mises starting value (the calibration's result); --effects "wall-slip=20,...": effects on.
 # Writes OUT/slump.json (slump, slump flow [m], mass, porosity, run data) and
 # OUT/contact_forces.csv (height [m], normal force [N] of every contact before the lift).
-import argparse
 import sys
 
-from yade import O, utils
+from yade import O
 
 from extrudem import results, scenario_io, slump
 
-defaults = dict(mix="M1", preset="test", seed=1, out="results/slump", vtk=0)
-utils.readParamsFromTable(noTableOk=True, **defaults)
-from yade.params import table
-
-parser = argparse.ArgumentParser(prog="slump.py")
-for key, value in defaults.items():
-    parser.add_argument(f"--{key}", type=type(value), default=getattr(table, key))
-args = parser.parse_args(sys.argv[1:])
-
+args = scenario_io.arguments("slump.py", dict(mix="M1", preset="test", seed=1, out="results/slump", vtk=0), sys.argv[1:])
 if scenario_io.finished(args.out, "slump.json"):
     print(f"slump: {args.out}/slump.json exists; nothing to do")
     sys.exit(0)
-handle = slump.build(O, args.mix, args.preset, seed=args.seed)
+handle = slump.build(O, args.mix, args.preset, seed=args.seed, data_dir=args.data_dir, comp_factor=args.comp_factor)
 if args.vtk:
     scenario_io.add_vtk(O, args.out, "slump")
-result = slump.run(O, handle)
-result.update(mix=args.mix, preset=args.preset, seed=args.seed, units="SI (m, kg, s, N)")
+result = slump.run(O, handle, effects=args.effect_spec)
+result.update(mix=args.mix, preset=args.preset, seed=args.seed, comp_factor=args.comp_factor,
+              max_comp_force_N=handle.concrete.material.maxCompForce, effects=args.effects, units="SI (m, kg, s, N)")
 scenario_io.write_csv(f"{args.out}/contact_forces.csv", ["height_m", "normal_force_N"], handle.forces_before_lift)
 results.write_json(f"{args.out}/slump.json", result)
 print(f"slump {args.mix} ({args.preset}): slump {1e3 * result['slump_m']:.0f} mm, "

@@ -59,11 +59,12 @@ def calibrated_force(heights, forces, z_yield, band=0.010, top=10):
     return value
 
 
-def calibrate(mix, simulate, band=0.010, top=10):
+def calibrate(mix, simulate, band=0.010, top=10, height=0.3, r_bottom=0.1, r_top=0.05):
     """The four steps. ``simulate(mix)`` returns (heights [m], normal forces [N]) of the contacts in
-    the filled cone. Returns a dict with Z_y, tau at Z_y, the band profile and F_max,comp."""
-    z = yield_height(mix.rheology.dynamic_yield_stress, mix.density)
+    the filled cone; ``height``, ``r_bottom``, ``r_top`` [m]: the specimen (the ASTM cone by default).
+    Returns a dict with Z_y, tau at Z_y, the band profile and F_max,comp."""
+    z = yield_height(mix.rheology.dynamic_yield_stress, mix.density, height, r_bottom, r_top)
     heights, forces = simulate(mix)
     f = calibrated_force(heights, forces, z, band, top)
-    return {"yield_height_m": z, "stress_at_yield_height_Pa": cone_stress(z, mix.density),
+    return {"yield_height_m": z, "stress_at_yield_height_Pa": cone_stress(z, mix.density, height, r_bottom, r_top),
             "bands": band_peak_forces(heights, forces, band, top), "max_comp_force_N": f}

@@ -51,6 +51,31 @@ def cmd_extrude(args):
     _exec(argv, runtime.yade_environment())
 
 
+def _in_yade_env():
+    """Re-run this command under Debian's python3 with YADE's paths (the effects catalogue imports yade)."""
+    if os.environ.get("EXTRUDEM_IN_ENV") != "1":
+        runtime.run_setup(quiet=True)
+        env = runtime.yade_environment()
+        env["EXTRUDEM_IN_ENV"] = "1"
+        _exec([runtime.PYTHON, "-m", "extrudem", *sys.argv[1:]], env)
+
+
+def cmd_compare(args):
+    _in_yade_env()
+    from . import data, effects, pipeline, study
+    from .validate import ParameterError
+    try:
+        model = study.Model(args.preset, args.seed, effects.parse(",".join(args.effect)))
+        pipeline.load(args.data)  # a malformed dataset stops here, before anything is written
+        table, page = pipeline.compare(args.data, model, args.out, workers=args.workers)
+    except (data.DataError, ParameterError) as e:
+        print(f"extrudem compare: {e}", file=sys.stderr)
+        return 2
+    done = table.dropna(subset=["residual"])
+    print(f"{int(done.fails.sum())} of {len(done)} observations fail; report: {page}")
+    return 0
+
+
 def cmd_test(args):
     runtime.run_setup()
     argv = [runtime.PYTHON, "-m", "pytest", str(runtime.ROOT / "tests"), *args.pytest_args]
@@ -98,6 +123,17 @@ def build_parser():
     s.add_argument("--out", default="results/extrude", help="result folder (default: %(default)s)")
     s.add_argument("--vtk", action="store_true", help="write VTK files for ParaView")
     s.set_defaults(func=cmd_extrude)
+
+    s = sub.add_parser("compare", help="run what a dataset needs, compare, write an HTML report (the main job)")
+    s.add_argument("--data", default=str(runtime.ROOT / "data" / "paper"),
+                   help="dataset folder: observations.csv, mixes.csv (default: the paper's, %(default)s)")
+    s.add_argument("--preset", default="quick", help="test, quick or paper (default: %(default)s)")
+    s.add_argument("--seed", type=int, default=1, help="packing seed (default: %(default)s)")
+    s.add_argument("--effect", action="append", default=[], metavar="NAME=VALUE",
+                   help="switch an effect on (repeatable; NAME.attribute=VALUE for another attribute)")
+    s.add_argument("--workers", type=int, default=2, help="simultaneous runs (default: %(default)s, the cores)")
+    s.add_argument("--out", default="results/compare", help="report folder (default: %(default)s)")
+    s.set_defaults(func=cmd_compare)
 
     s = sub.add_parser("test", help="set up, then run the test suite (pytest; YADE's own --test and --check)",
                        prefix_chars="\0")

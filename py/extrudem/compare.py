@@ -30,17 +30,20 @@ def residual(prediction, o):
 
 
 def compare(observations, predict, tolerance=0.1):
-    """DataFrame of the comparison; ``predict(observation)`` returns the model's value (SI) or None."""
+    """DataFrame of the comparison; ``predict(observation)`` returns the model's value (SI) or None, or
+    a (value, note) pair."""
     rows = []
     for o in observations:
         p = predict(o)
+        p, note = p if isinstance(p, tuple) else (p, "")
         r = math.nan if p is None else residual(p, o)
         rel = abs(r) / abs(o.value) if o.value != 0 else abs(r)  # a 0 flag (clogging): the absolute error
         z = r / o.uncertainty if (o.uncertainty == o.uncertainty and o.uncertainty > 0) else math.nan
         fails = (abs(r) > o.uncertainty) if z == z else (rel > tolerance)
         rows.append(dict(zip(KEY, key(o)), bound=o.bound, measured=o.value, predicted=math.nan if p is None else p,
                          residual=r, relative_error=rel, residual_over_uncertainty=z,
-                         fails=bool(fails) if r == r else None, provenance=o.provenance))
+                         fails=bool(fails) if r == r else None, provenance=o.provenance, uncertainty=o.uncertainty,
+                         model_note=note))
     return pd.DataFrame(rows)
 
 

@@ -114,6 +114,23 @@ def load_mixes(path):
     return out
 
 
+def load_dataset(folder):
+    """(observations, reference observations or [], mixes) of a dataset folder: observations.csv and
+    mixes.csv, optionally reference_model.csv. Checks that every observation's mix is in mixes.csv."""
+    folder = Path(folder)
+    for name in ("observations.csv", "mixes.csv"):
+        if not (folder / name).is_file():
+            raise DataError(f"{folder}: no {name} (a dataset holds observations.csv and mixes.csv)")
+    observations = load_observations(folder / "observations.csv")
+    mixes = load_mixes(folder / "mixes.csv")
+    for k, o in enumerate(observations):
+        if o.mix not in mixes:
+            raise DataError(f"{folder / 'observations.csv'}, row {k + 2}, column 'mix': "
+                            f"{o.mix!r} is not in mixes.csv ({', '.join(sorted(mixes))})")
+    reference = folder / "reference_model.csv"
+    return observations, load_observations(reference, reference=True) if reference.is_file() else [], mixes
+
+
 def bundled():
     """The paper's measurements, its reference model values, and its mixes."""
     return (load_observations(BUNDLED / "observations.csv"),

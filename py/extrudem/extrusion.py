@@ -28,7 +28,7 @@ SAMPLE_PERIOD = 0.1       # [s], the load cell's interval
 
 PRESETS = {
     "test": dict(scale=1.0, d_cut_mm=2.36, barrel_height=0.030, duration=1.2, tolerance=2e-2, fill_time=0.5),
-    "quick": dict(scale=1.0, d_cut_mm=2.36, barrel_height=0.080, duration=4.0, tolerance=5e-3, fill_time=1.0),
+    "quick": dict(scale=1.0, d_cut_mm=2.36, barrel_height=0.060, duration=2.0, tolerance=5e-3, fill_time=1.0),
     "paper": dict(scale=1.0, d_cut_mm=2.36, barrel_height=0.300, duration=15.0, tolerance=1e-5, fill_time=5.0),
 }
 
@@ -47,14 +47,19 @@ class Extrusion:
 
 
 def build(omega, mix_name="M1", nozzle_mm=20, preset_name="test", piston_speed=0.015, conveyor_speed=0.020,
-          seed=1, rheology=None, watchdog=None):
+          seed=1, rheology=None, watchdog=None, max_comp_force=None, data_dir=None,
+          comp_factor=1.0):
+    """Barrel, nozzle, bottom plane, conveyor, settled concrete and piston in ``omega``. ``mix_name``:
+    a paper mix, a mix of the dataset in ``data_dir``, or a mix.Mix; ``max_comp_force`` [N]: a
+    calibrated F_max,comp, or ``comp_factor`` times the von Mises value
+    (scene.concrete_material)."""
     from yade import utils
     require("preset", preset_name, preset_name in PRESETS, f"one of {sorted(PRESETS)}")
     require("nozzle_mm", nozzle_mm, 5 <= nozzle_mm < 1e3 * BARREL_DIAMETER, f"in [5, {1e3 * BARREL_DIAMETER:g}) mm")
     require("piston_speed", piston_speed, 0 < piston_speed <= 0.2, "in (0, 0.2] m/s")
     require("conveyor_speed", conveyor_speed, 0 <= conveyor_speed <= 0.2, "in [0, 0.2] m/s")
     settings = dict(PRESETS[preset_name], piston_speed=piston_speed, conveyor_speed=conveyor_speed)
-    mix = mixes.get_mix(mix_name, rheology)
+    mix = mixes.get_mix(mix_name, rheology, data_dir)
     d = nozzle_mm * 1e-3
     R = BARREL_DIAMETER / 2
     z_cone = R - d / 2  # 45 degrees
@@ -62,7 +67,7 @@ def build(omega, mix_name="M1", nozzle_mm=20, preset_name="test", piston_speed=0
     barrel = packing.Frustum(z_cone, z_cone + settings["barrel_height"], R, R)
     region = packing.Stack((nozzle, barrel))
     sizes = mixes.core_sizes(mix, region.volume, settings["d_cut_mm"], scale=settings["scale"], seed=seed)
-    material = scene.concrete_material(mix, sizes)
+    material = scene.concrete_material(mix, sizes, max_comp_force, comp_factor)
     omega.materials.append(material)
     wall_mat = scene.wall_material(omega)
     top = z_cone + 2.5 * settings["barrel_height"] + 0.05  # the walls reach above the RSA cloud
@@ -78,9 +83,12 @@ def build(omega, mix_name="M1", nozzle_mm=20, preset_name="test", piston_speed=0
     return Extrusion(concrete, list(nozzle_ids), bottom, piston, conveyor, region, d, settings)
 
 
-def run(omega, handle, watchdog=None):
-    """Remove the bottom plane, drive the piston and the conveyor, sample every 0.1 s."""
+def run(omega, handle, watchdog=None, effects=None):
+    """Remove the bottom plane, drive the piston and the conveyor, sample every 0.1 s; ``effects``:
+    an effects specification (extrudem.effects) switched on for the run, after the packing."""
+    from . import effects as catalogue
     watchdog = watchdog or scene.Watchdog("extrusion")
+    catalogue.install(omega, effects or {})
     s, c = handle.settings, handle.concrete
     omega.bodies.erase(handle.bottom_id)
     piston, conveyor = omega.bodies[handle.piston_id], omega.bodies[handle.conveyor_id]

@@ -89,27 +89,48 @@ class Mix:
         return v["sand"] / sum(v.values())
 
 
+RHEOLOGY = ("static_yield_stress", "dynamic_yield_stress", "plastic_viscosity")
+
+
+def mixes_from(observations, mixes):
+    """Mixes of a dataset (data.load_observations, data.load_mixes): fineness modulus and proportions
+    from its mixes file, the rheology from its rheometer rows. A mix without all three rheology values
+    raises a ParameterError naming what is missing."""
+    value = {(o.experiment, o.mix): o.value for o in observations if o.experiment in RHEOLOGY}
+    out = {}
+    for name, m in mixes.items():
+        missing = [q for q in RHEOLOGY if (q, name) not in value]
+        require(f"rheology of mix {name}", missing, not missing, "all of " + ", ".join(RHEOLOGY) + " in the observations")
+        out[name] = Mix(name, m["fineness_modulus"], Rheology(*(value[q, name] for q in RHEOLOGY)),
+                        water_binder=m["water_binder"], sand_binder=m["sand_binder"],
+                        provenance=f"{m['provenance']}; rheology from the observations")
+    return out
+
+
 def _paper_mixes():
     """The paper's mixes from the bundled data (data/paper): FM and proportions (Sec. 2.1, Table 1),
     rheology (Table 2)."""
     from . import data
     observations, _, mixes = data.bundled()
-    value = {(o.experiment, o.mix): o.value for o in observations}
-    return {name: Mix(name, m["fineness_modulus"],
-                      Rheology(value["static_yield_stress", name], value["dynamic_yield_stress", name],
-                               value["plastic_viscosity", name]),
-                      water_binder=m["water_binder"], sand_binder=m["sand_binder"],
-                      provenance=f"{m['provenance']}; rheology Sun et al. Table 2")
-            for name, m in mixes.items()}
+    return mixes_from(observations, mixes)
 
 
 MIXES = _paper_mixes()
 
 
-def get_mix(name, rheology=None):
-    """A paper mix by name; ``rheology`` (a hcss.Rheology) replaces its own."""
-    require("mix", name, name in MIXES, f"one of {sorted(MIXES)}")
-    return MIXES[name] if rheology is None else dataclasses.replace(MIXES[name], rheology=rheology)
+def get_mix(name, rheology=None, data_dir=None):
+    """A mix by name: the paper's, or of the dataset in ``data_dir`` (observations.csv + mixes.csv);
+    a Mix passes through. ``rheology`` (a hcss.Rheology) replaces its own."""
+    if isinstance(name, Mix):
+        found = name
+    else:
+        known = MIXES
+        if data_dir is not None:
+            from . import data
+            known = mixes_from(*data.load_dataset(data_dir)[::2])
+        require("mix", name, name in known, f"one of {sorted(known)}")
+        found = known[name]
+    return found if rheology is None else dataclasses.replace(found, rheology=rheology)
 
 
 @dataclass

@@ -28,21 +28,35 @@ class Concrete:
         return sum(omega.bodies[i].state.mass for i in self.ids if omega.bodies[i] is not None)
 
 
-def concrete_material(mix, sizes, max_comp_force=None, **overrides):
+def concrete_material(mix, sizes, max_comp_force=None, comp_factor=1.0, **overrides):
     """HcssMat for ``mix`` with the sizes' shell thickness; parameters from rheology at the mean core
     radius, the bridge volume at the smallest (see hcss.contact_parameters, step 5).
+
+    F_max,comp: ``max_comp_force`` [N] when given, else ``comp_factor`` times the von Mises starting
+    value sqrt(3) tau_0 pi R^2. The slump calibration's result travels between scenarios and
+    resolution presets as that factor: a force scales with the contact area, a factor does not.
 
     Particle density: the concrete's bulk density divided by (1 - porosity), so that the packing at
     the target porosity weighs what the concrete weighs.
     """
     import yade
+
+    from .validate import require
+    require("comp_factor", comp_factor, 0 < comp_factor <= 1e3, "in (0, 1000]")
     mean_core = float(np.mean(sizes.diameters)) / 2
+    if max_comp_force is None:
+        max_comp_force = comp_factor * starting_comp_force(mix, sizes)
     attrs = hcss.contact_parameters(mix.rheology, mean_core, sizes.shell_thickness,
                                     density=mix.density / (1.0 - sizes.porosity),
                                     bridge_core_radius=float(np.min(sizes.diameters)) / 2,
                                     max_comp_force=max_comp_force)
     attrs.update(overrides)
     return yade.HcssMat(label=f"concrete-{mix.name}", **attrs)
+
+
+def starting_comp_force(mix, sizes):
+    """The von Mises starting value of F_max,comp [N] at the sample's mean core radius."""
+    return math.sqrt(3.0) * mix.rheology.dynamic_yield_stress * math.pi * (float(np.mean(sizes.diameters)) / 2) ** 2
 
 
 class Watchdog:

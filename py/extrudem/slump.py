@@ -27,7 +27,7 @@ LIFT_TIME = 5.0    # [s]
 # ratio; paper 1e-5), time caps [s of simulated time].
 PRESETS = {
     "test": dict(scale=4.0, d_cut_mm=2.36, tolerance=2e-2, fill_time=0.6, flow_time=1.5, lift_time=LIFT_TIME),
-    "quick": dict(scale=2.5, d_cut_mm=2.36, tolerance=5e-3, fill_time=1.0, flow_time=3.0, lift_time=LIFT_TIME),
+    "quick": dict(scale=3.0, d_cut_mm=2.36, tolerance=5e-3, fill_time=1.0, flow_time=3.0, lift_time=LIFT_TIME),
     "paper": dict(scale=1.0, d_cut_mm=2.36, tolerance=1e-5, fill_time=5.0, flow_time=10.0, lift_time=LIFT_TIME),
 }
 
@@ -50,16 +50,18 @@ class Slump:
 
 
 def build(omega, mix_name="M1", preset_name="test", seed=1, rheology=None, max_comp_force=None,
-          material_overrides=None, watchdog=None):
-    """Base, cone and settled concrete in ``omega``; ``rheology`` replaces the mix's (a hcss.Rheology),
-    ``max_comp_force`` [N] the starting F_max,comp (a calibrated value)."""
+          material_overrides=None, watchdog=None, data_dir=None, comp_factor=1.0):
+    """Base, cone and settled concrete in ``omega``. ``mix_name``: a paper mix, a mix of the dataset
+    in ``data_dir``, or a mix.Mix; ``rheology`` replaces the mix's (a hcss.Rheology),
+    ``max_comp_force`` [N] the starting F_max,comp (a calibrated value), or
+    ``comp_factor`` times the von Mises value (scene.concrete_material)."""
     from yade import utils
     settings = preset(preset_name)
-    mix = mixes.get_mix(mix_name, rheology)
+    mix = mixes.get_mix(mix_name, rheology, data_dir)
     h, rt, rb = CONE["height"], CONE["top_diameter"] / 2, CONE["bottom_diameter"] / 2
     region = packing.Frustum(0.0, h, rb, rt)
     sizes = mixes.core_sizes(mix, region.volume, settings["d_cut_mm"], scale=settings["scale"], seed=seed)
-    material = scene.concrete_material(mix, sizes, max_comp_force, **(material_overrides or {}))
+    material = scene.concrete_material(mix, sizes, max_comp_force, comp_factor, **(material_overrides or {}))
     omega.materials.append(material)
     wall_mat = scene.wall_material(omega)
     base = omega.bodies.append(utils.wall(0.0, axis=2, sense=1, material=wall_mat))
@@ -79,9 +81,14 @@ def contact_forces_by_height(omega):
     return np.array(rows) if rows else np.empty((0, 2))
 
 
-def run(omega, handle, watchdog=None):
+def run(omega, handle, watchdog=None, effects=None):
+    """Lift the cone, let the concrete flow to rest; ``effects``: an effects specification
+    ({name: {attribute: value}}, extrudem.effects) switched on for the test, after the packing."""
     import yade
+
+    from . import effects as catalogue
     watchdog = watchdog or scene.Watchdog("slump")
+    catalogue.install(omega, effects or {})
     c, s = handle.concrete, handle.settings
     mass0 = c.mass(omega)
     t0 = time.time()
