@@ -4,7 +4,8 @@
 #
 # Packs the slump cone with the starting F_max,comp (von Mises: sqrt(3) tau_0 pi R^2), takes the
 # normal contact forces against height, finds the height where Eq. 5's stress in the specimen equals
-# the dynamic yield stress, and averages the largest forces of the 10 mm band there. Writes
+# the dynamic yield stress, and averages the largest forces of the 10 mm band there (10 mm x the
+# preset's coarse-graining factor). Writes
 # OUT/calibration.json: F_max,comp [N], the factor over the starting value (what other scenarios and
 # presets take as --comp-factor), the yield height [m], the band profile.
 import sys
@@ -21,12 +22,14 @@ handle = slump.build(O, args.mix, args.preset, seed=args.seed, data_dir=args.dat
 c = handle.concrete
 specimen = handle.region.below(c.fill_height)
 forces = handle.forces_before_lift
-result = calibration.calibrate(c.mix, lambda mix: (forces[:, 0], forces[:, 1]), height=specimen.z_top,
+# the paper's 10 mm band, widened with the coarse-graining so that a band holds as many contacts
+band = 0.010 * c.sizes.scale
+result = calibration.calibrate(c.mix, lambda mix: (forces[:, 0], forces[:, 1]), band=band, height=specimen.z_top,
                                r_bottom=specimen.r_bottom, r_top=specimen.r_top)
 start = c.material.maxCompForce
 result.update(mix=args.mix, preset=args.preset, seed=args.seed, starting_force_N=start,
               comp_factor=args.comp_factor * result["max_comp_force_N"] / start,
-              specimen_height_m=specimen.z_top, pfc_porosity=c.pfc_porosity, particles=len(c.ids),
+              specimen_height_m=specimen.z_top, band_m=band, pfc_porosity=c.pfc_porosity, particles=len(c.ids),
               density_kg_m3=c.mix.density, units="SI (m, kg, s, N)")
 results.write_json(f"{args.out}/calibration.json", result)
 print(f"calibrate {args.mix} ({args.preset}): yield height {result['yield_height_m']:.3f} m, F_max,comp "
