@@ -53,3 +53,32 @@ def test_calibrate_runs_the_four_steps_with_a_simulation_callback():
     band = np.floor(z / 0.01)
     top10 = np.sort(f[np.floor(h / 0.01) == band])[::-1][:10]
     assert result["max_comp_force_N"] == pytest.approx(top10.mean())
+
+
+def _yade(script, *args):
+    import subprocess
+
+    from extrudem import runtime
+    done = subprocess.run(runtime.yade_command("-n", "-x", runtime.ROOT / "scenarios" / script, *map(str, args)),
+                          env=runtime.yade_environment(), capture_output=True, text=True)
+    assert done.returncode == 0, done.stdout[-800:] + done.stderr[-800:]
+
+
+def test_calibrated_force_is_stable_across_packing_seeds_and_the_slump_meets_table_2(tmp_path):
+    from extrudem.results import read_json
+    forces = []
+    for seed in (1, 2, 3):
+        _yade("calibrate.py", "--mix", "M1", "--preset", "test", "--seed", seed, "--out", tmp_path / f"c{seed}")
+        c = read_json(tmp_path / f"c{seed}" / "calibration.json")
+        assert c["stress_at_yield_height_Pa"] == pytest.approx(338.8, rel=1e-6)  # Eq. 5 met at Z_y
+        forces.append(c["max_comp_force_N"])
+    median = sorted(forces)[1]
+    # stated tolerance: every seed within 25 % of the median (a coarse x4 packing, ~450 particles)
+    assert all(abs(f / median - 1) <= 0.25 for f in forces), forces
+    factor = read_json(tmp_path / "c1" / "calibration.json")["comp_factor"]
+    _yade("slump.py", "--mix", "M1", "--preset", "test", "--comp-factor", factor, "--out", tmp_path / "s")
+    s = read_json(tmp_path / "s" / "slump.json")
+    # Table 2, M1: slump 140 mm, slump flow 230 mm. Tolerances of the coarse test preset: 25 % and 40 %
+    # (the paper's own model: 14.1 % and 3.4 % at full resolution)
+    assert s["slump_m"] == pytest.approx(0.140, rel=0.25)
+    assert s["slump_flow_m"] == pytest.approx(0.230, rel=0.40)
