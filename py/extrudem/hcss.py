@@ -24,6 +24,11 @@ class Rheology:
         require("plastic_viscosity", self.plastic_viscosity, self.plastic_viscosity >= 0, ">= 0 Pa s")
 
 
+def von_mises_comp_force(rheology, core_radius):
+    """Starting F_max,comp [N]: sqrt(3) tau_0 pi R^2 (step 3 of contact_parameters)."""
+    return math.sqrt(3.0) * rheology.dynamic_yield_stress * math.pi * core_radius ** 2
+
+
 def contact_parameters(rheology, core_radius, shell_thickness, density, coordination=6.0,
                        unloading_ratio=10.0, core_ratio=10.0, shear_ratio=0.5, contact_angle=0.0,
                        bridge_core_radius=None, max_comp_force=None):
@@ -57,7 +62,7 @@ def contact_parameters(rheology, core_radius, shell_thickness, density, coordina
     require("coordination", coordination, coordination >= 1, ">= 1")
     require("unloading_ratio", unloading_ratio, unloading_ratio >= 1, ">= 1")
     area = math.pi * core_radius ** 2
-    f_comp = math.sqrt(3.0) * rheology.dynamic_yield_stress * area if max_comp_force is None else max_comp_force
+    f_comp = von_mises_comp_force(rheology, core_radius) if max_comp_force is None else max_comp_force
     require("max_comp_force", f_comp, f_comp > 0, "> 0 N")
     rb = core_radius if bridge_core_radius is None else bridge_core_radius
     require("bridge_core_radius", rb, rb > 0, "> 0 m")

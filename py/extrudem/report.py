@@ -18,7 +18,6 @@ import pandas as pd
 from . import continuum
 
 D_MAX_MM = 4.75
-FIGURES = ("slump", "force", "width", "clogging")
 
 
 def errors_beside_paper(table, reference, mixes):

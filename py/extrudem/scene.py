@@ -22,7 +22,7 @@ class Concrete:
     removed: int = 0                     # particles removed to bring pfc_porosity to the target
     added: int = 0                       # particles inserted to bring pfc_porosity to the target
     fill_height: float = float("nan")    # top of the settled material [m] (highest z + r)
-    porosity_reached: bool = False       # pfc_porosity within one particle of the target
+    porosity_reached: bool = False       # |pfc_porosity - target| <= POROSITY_TOLERANCE
 
     def mass(self, omega):
         return sum(omega.bodies[i].state.mass for i in self.ids if omega.bodies[i] is not None)
@@ -56,7 +56,7 @@ def concrete_material(mix, sizes, max_comp_force=None, comp_factor=1.0, **overri
 
 def starting_comp_force(mix, sizes):
     """The von Mises starting value of F_max,comp [N] at the sample's mean core radius."""
-    return math.sqrt(3.0) * mix.rheology.dynamic_yield_stress * math.pi * (float(np.mean(sizes.diameters)) / 2) ** 2
+    return hcss.von_mises_comp_force(mix.rheology, float(np.mean(sizes.diameters)) / 2)
 
 
 class Watchdog:
