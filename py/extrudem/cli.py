@@ -76,6 +76,40 @@ def cmd_compare(args):
     return 0
 
 
+def cmd_synth(args):
+    _in_yade_env()
+    from . import effects, synth
+    from .validate import ParameterError
+    try:
+        spec = effects.parse(",".join(args.effect))
+        out, key = synth.synth(spec, args.noise, args.seed, args.out, preset=args.preset, key=args.key,
+                               workers=args.workers)
+    except ParameterError as e:
+        print(f"extrudem synth: {e}", file=sys.stderr)
+        return 2
+    print(f"dataset: {out}\nanswer key (keep it apart): {key}")
+    return 0
+
+
+def cmd_diagnose(args):
+    _in_yade_env()
+    from . import data, diagnose, pipeline
+    from .validate import ParameterError
+    try:
+        pipeline.load(args.data)  # a malformed dataset stops here, before anything is written
+        s = diagnose.diagnose(args.data, args.preset, args.out, seed=args.seed, scatter_seed=args.scatter_seed,
+                              workers=args.workers)
+    except (data.DataError, ParameterError) as e:
+        print(f"extrudem diagnose: {e}", file=sys.stderr)
+        return 2
+    print(s["verdict"])
+    for v in s["versions"]:
+        print(f"  {v['version']}: reduced chi2 {v['reduced_chi2']:.2f}, mean relative error "
+              f"{v['mean_relative_error']:.1%}, {v['failing']} failing")
+    print(f"report: {args.out}/diagnosis.html ({s['seconds']:.0f} s)")
+    return 0
+
+
 def cmd_test(args):
     runtime.run_setup()
     argv = [runtime.PYTHON, "-m", "pytest", str(runtime.ROOT / "tests"), *args.pytest_args]
@@ -134,6 +168,27 @@ def build_parser():
     s.add_argument("--workers", type=int, default=2, help="simultaneous runs (default: %(default)s, the cores)")
     s.add_argument("--out", default="results/compare", help="report folder (default: %(default)s)")
     s.set_defaults(func=cmd_compare)
+
+    s = sub.add_parser("synth", help="a measurement dataset made by the model with hidden effects and noise")
+    s.add_argument("--effect", action="append", default=[], metavar="NAME=VALUE",
+                   help="an effect to hide in the data (repeatable; none: a null dataset)")
+    s.add_argument("--noise", type=float, default=0.03, help="relative measurement noise (default: %(default)s)")
+    s.add_argument("--seed", type=int, default=2, help="packing and noise seed (default: %(default)s)")
+    s.add_argument("--preset", default="quick", help="test, quick or paper (default: %(default)s)")
+    s.add_argument("--key", default=None, help="answer key file (default: <out>.answer.json beside the dataset)")
+    s.add_argument("--workers", type=int, default=2, help="simultaneous runs (default: %(default)s)")
+    s.add_argument("--out", required=True, help="dataset folder to write")
+    s.set_defaults(func=cmd_synth)
+
+    s = sub.add_parser("diagnose", help="where the model fails, which effect is missing, the comparison rerun with it")
+    s.add_argument("--data", default=str(runtime.ROOT / "data" / "paper"), help="dataset folder (default: %(default)s)")
+    s.add_argument("--preset", default="quick", help="test, quick or paper (default: %(default)s)")
+    s.add_argument("--seed", type=int, default=1, help="packing seed of the model (default: %(default)s)")
+    s.add_argument("--scatter-seed", type=int, default=3,
+                   help="second packing seed, for the packing scatter (default: %(default)s)")
+    s.add_argument("--workers", type=int, default=2, help="simultaneous runs (default: %(default)s)")
+    s.add_argument("--out", default="results/diagnose", help="report folder (default: %(default)s)")
+    s.set_defaults(func=cmd_diagnose)
 
     s = sub.add_parser("test", help="set up, then run the test suite (pytest; YADE's own --test and --check)",
                        prefix_chars="\0")

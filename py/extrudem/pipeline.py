@@ -16,14 +16,15 @@ def load(data_dir):
     return observations, reference, mix.mixes_from(observations, mix_rows)
 
 
-def compare(data_dir, model, out, workers=2, progress=print, tolerance=0.1):
+def compare(data_dir, model, out, workers=2, progress=print, tolerance=0.1, runs=None):
     """Run what ``data_dir`` needs for ``model`` (a study.Model), compare, write the report into
-    ``out``. Returns (comparison DataFrame, path of report.html)."""
+    ``out``. Runs go under ``runs`` (default ``out``). Returns (comparison DataFrame, path of report.html)."""
     observations, reference, mixes = load(data_dir)
     data_dir = Path(data_dir).resolve()
+    runs = out if runs is None else runs
     t0 = time.time()
-    study.run(observations, model, out, data_dir, workers=workers, progress=progress)
-    results = study.load(observations, model, out)
+    study.run(observations, model, runs, data_dir, workers=workers, progress=progress)
+    results = study.load(observations, model, runs)
     table = comparison.compare(observations, study.predictor(results), tolerance)
     seconds = time.time() - t0
     factors = ", ".join(f"{m} {c['comp_factor']:.3g} (F_max,comp {c['max_comp_force_N']:.3g} N)"

@@ -113,12 +113,27 @@ def test_jobs(observations, model, out, data_dir):
     return jobs
 
 
+def _distinct(jobs):
+    """One job per result folder; where versions at several seeds share run names, the seed joins the name."""
+    jobs = list({j.out: j for j in jobs}.values())
+    if len({j.name for j in jobs}) < len(jobs):
+        for j in jobs:
+            j.name += f" ({next(part for part in Path(j.out).parts if '-seed' in part)})"
+    return jobs
+
+
 def run(observations, model, out, data_dir, workers=2, progress=print):
     """Calibrations, then the tests; returns the outcomes. Raises RuntimeError naming failed runs."""
+    return run_many(observations, [model], out, data_dir, workers, progress)
+
+
+def run_many(observations, models, out, data_dir, workers=2, progress=print):
+    """As ``run`` for several model versions at once: their calibrations (shared by versions with the same
+    preset and seed), then all their tests in one batch, so the cores stay busy."""
     outcomes = []
-    for jobs in (lambda: calibration_jobs(observations, model, out, data_dir),
-                 lambda: test_jobs(observations, model, out, data_dir)):
-        batch = campaign.run(jobs(), workers=workers, progress=progress)
+    for jobs in (lambda: [j for m in models for j in calibration_jobs(observations, m, out, data_dir)],
+                 lambda: [j for m in models for j in test_jobs(observations, m, out, data_dir)]):
+        batch = campaign.run(_distinct(jobs()), workers=workers, progress=progress)
         outcomes += batch
         failed = [o for o in batch if o.status == "failed"]
         if failed:

@@ -1,0 +1,130 @@
+"""``extrudem synth``: a measurement dataset made by the model with hidden effects, plus noise.
+
+The dataset folder holds what a laboratory would hand over, in the standard format (extrudem.data):
+``mixes.csv`` and ``observations.csv`` with the paper's rheometer rows (the model's inputs) and the
+synthetic slump, slump flow, piston force and extruded mass of a fixed test design. Each synthetic value
+is the model's prediction times (1 + noise·ε), ε standard normal, and states the uncertainty
+noise·|value|. Nothing in the folder names the effects, their strengths or the packing seed: the
+provenance reads ``synthetic measurement`` and the runs live outside it. The answer key (effects,
+strengths, noise, seed, noise-free values) is written to a separate file, by default beside the folder.
+
+The packing seed of the runs is ``seed``; a diagnosis at another seed then meets the packing scatter a
+real specimen brings.
+"""
+import csv
+import io
+import json
+import math
+import shutil
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from . import data, study
+from .results import write_atomic
+from .validate import require
+
+# The test design per preset: slump tests of every mix, extrusions (mix, nozzle mm) sampled at times [s].
+DESIGN = {
+    "test": dict(slumps=("M1", "M2", "M3"), extrusions=(("M1", 20), ("M3", 30)), times=(0.4, 0.8, 1.2)),
+    "quick": dict(slumps=("M1", "M2", "M3"), extrusions=(("M1", 20), ("M3", 30)), times=(0.5, 1.0, 1.5, 2.0)),
+    "paper": dict(slumps=("M1", "M2", "M3"), extrusions=(("M1", 20), ("M2", 25), ("M3", 30)),
+                  times=(3.0, 6.0, 9.0, 12.0, 15.0)),
+}
+RHEOMETER = ("static_yield_stress", "dynamic_yield_stress", "plastic_viscosity")
+UNIT = {"slump": ("mm", 1e3, 1), "slump_flow": ("mm", 1e3, 1), "extrusion_force": ("N", 1.0, 2),
+        "extruded_mass": ("g", 1e3, 2)}  # written unit, factor from SI, decimals
+PROVENANCE = "synthetic measurement"
+
+
+def design(preset):
+    """Observation placeholders (value nan) of the preset's design."""
+    require("preset", preset, preset in DESIGN, f"one of {sorted(DESIGN)}")
+    d = DESIGN[preset]
+    out = []
+    for mix in d["slumps"]:
+        out += [data.Observation(e, mix, math.nan, math.nan, math.nan, math.nan, "", PROVENANCE, "")
+                for e in ("slump", "slump_flow")]
+    for mix, nozzle in d["extrusions"]:
+        out += [data.Observation("extrusion_force", mix, nozzle * 1e-3, t, math.nan, math.nan, "", PROVENANCE, "")
+                for t in d["times"]]
+        out.append(data.Observation("extruded_mass", mix, nozzle * 1e-3, d["times"][-1], math.nan, math.nan, "",
+                                    PROVENANCE, ""))
+    return out
+
+
+def default_key_path(out):
+    out = Path(out).resolve()
+    return out.parent / f"{out.name}.answer.json"
+
+
+def default_work(out):
+    out = Path(out).resolve()
+    return out.parent / f"{out.name}.runs"
+
+
+def _csv(rows, columns):
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, columns, lineterminator="\n")
+    w.writeheader()
+    w.writerows(rows)
+    return buf.getvalue()
+
+
+def noisy(values, noise, seed):
+    """values·(1 + noise·ε) with ε from a seeded standard normal generator."""
+    rng = np.random.default_rng(seed)
+    return np.asarray(values, float) * (1.0 + noise * rng.standard_normal(len(values)))
+
+
+def synth(effects_spec, noise, seed, out, preset="test", key=None, work=None, workers=2, progress=print):
+    """Run the model with ``effects_spec`` ({name: {attribute: value}}) on the design, write the dataset
+    into ``out`` (atomically: a temporary folder renamed) and the answer key to ``key``. Returns (out, key)."""
+    require("noise", noise, isinstance(noise, (int, float)) and 0 <= noise <= 0.5, "in [0, 0.5] (a fraction)")
+    require("seed", seed, isinstance(seed, int) and seed >= 1, "an integer >= 1")
+    out = Path(out).resolve()
+    key = Path(key).resolve() if key else default_key_path(out)
+    work = Path(work).resolve() if work else default_work(out)
+    require("key", str(key), out not in key.parents, f"outside the dataset folder {out}")
+    require("work", str(work), out not in work.parents and work != out, f"outside the dataset folder {out}")
+    observations = design(preset)
+    model = study.Model(preset, seed, effects_spec, nozzles=())
+    study.run(observations, model, work, data.BUNDLED, workers=workers, progress=progress)
+    predict = study.predictor(study.load(observations, model, work))
+    clean = []
+    for o in observations:
+        value, note = predict(o)
+        if value is None:
+            raise RuntimeError(f"synth: the model gave no {o.experiment} for {o.mix} ({note})")
+        clean.append(value)
+    measured = noisy(clean, noise, seed)
+
+    paper_rows = [r for r in csv.DictReader(open(data.BUNDLED / "observations.csv"))
+                  if r["experiment"] in RHEOMETER]
+    rows = [dict(r) for r in paper_rows]
+    for o, v in zip(observations, measured):
+        unit, factor, decimals = UNIT[o.experiment]
+        rows.append({"experiment": o.experiment, "mix": o.mix,
+                     "nozzle_mm": "" if math.isnan(o.nozzle) else f"{o.nozzle * 1e3:g}",
+                     "time_s": "" if math.isnan(o.time) else f"{o.time:g}",
+                     "value": f"{v * factor:.{decimals}f}", "unit": unit,
+                     "uncertainty": f"{abs(v) * noise * factor:.{decimals + 1}f}", "bound": "",
+                     "provenance": PROVENANCE, "note": ""})
+    tmp = Path(tempfile.mkdtemp(dir=out.parent, prefix=f".{out.name}."))
+    try:
+        (tmp / "observations.csv").write_text(_csv(rows, data.COLUMNS))
+        shutil.copy(data.BUNDLED / "mixes.csv", tmp / "mixes.csv")
+        data.load_dataset(tmp)  # what we hand over must load
+        if out.exists():
+            shutil.rmtree(out)
+        tmp.rename(out)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    answer = {"effects": effects_spec, "noise": noise, "seed": seed, "preset": preset, "dataset": str(out),
+              "runs": str(work), "noise_free": [
+                  {"experiment": o.experiment, "mix": o.mix, "nozzle_m": None if math.isnan(o.nozzle) else o.nozzle,
+                   "time_s": None if math.isnan(o.time) else o.time, "value_SI": v} for o, v in zip(observations, clean)]}
+    write_atomic(key, json.dumps(answer, indent=2, sort_keys=True) + "\n")
+    return out, key
