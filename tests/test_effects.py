@@ -111,3 +111,60 @@ def test_wall_slip_leaves_particle_contacts_alone(O):
     rows0, t0 = rolling_run([])[:2]
     rows1, t1 = rolling_run([yade.HcssWallSlip(yieldStress=80.0)])[:2]
     np.testing.assert_array_equal(t0, t1)
+
+
+def shear_flow(effects, speed):
+    """Shear two pressed particles at ``speed``; the flowing rows (after the break-away)."""
+    m = kin.material(shellKs=2500.0)
+    driver, ids = kin.pair_scene(m, m, ratcheting=False, effects=effects)
+    driver.leg(MINUS_X, 0.05e-3 + 0.25e-3)
+    start = len(driver.rows)
+    driver.speed = speed
+    driver.leg((0.0, 1.0, 0.0), 0.1e-3)
+    return [r for r in driver.rows[start:] if r["sliding"]][5:], ref.particle_pair(m, m, 2.5e-3, 2.5e-3)
+
+
+@pytest.mark.parametrize("n_minus_1", [0.5, -0.4])
+def test_herschel_bulkley_scales_the_viscous_force_with_the_shear_rate(O, n_minus_1):
+    rate_ref, speed = 5.0, 0.001
+    flow, p = shear_flow([yade.HcssHerschelBulkley(indexExcess=n_minus_1, referenceShearRate=rate_ref)], speed)
+    assert len(flow) > 500
+    for r in flow:  # tau_0 A + K A gamma^n with K = mu_p gamma_ref^(1-n), gamma = v / film
+        film = max(p.total_shell - r["overlap"], 0.5 * p.hc)
+        gamma = r["shear_speed"] / film
+        bingham_viscous = p.mu_p * p.area * gamma
+        expected = (ref.bingham_shear_force(p, r["overlap"], r["shear_speed"]) - bingham_viscous
+                    + p.mu_p * rate_ref ** (-n_minus_1) * p.area * gamma ** (1 + n_minus_1))
+        assert np.linalg.norm(r["shear_force"]) == pytest.approx(expected, rel=1e-6)
+        assert abs(expected / ref.bingham_shear_force(p, r["overlap"], r["shear_speed"]) - 1) > 0.05  # visible
+    # Bingham (the base law) at the reference shear rate: both laws agree there
+    bingham, _ = shear_flow([], speed)
+    base = np.array([np.linalg.norm(r["shear_force"]) for r in bingham[:200]])
+    np.testing.assert_allclose(base, [ref.bingham_shear_force(p, r["overlap"], r["shear_speed"]) for r in bingham[:200]],
+                               rtol=1e-6)
+
+
+def test_herschel_bulkley_parameters_are_validated():
+    with pytest.raises(ValueError, match=r"HcssHerschelBulkley.indexExcess=1.5: must be in \[-0.7, 1\]"):
+        yade.HcssHerschelBulkley(indexExcess=1.5)
+    with pytest.raises(ValueError, match=r"HcssHerschelBulkley.referenceShearRate=0: must be in \[0.01, 1e4\]"):
+        yade.HcssHerschelBulkley(referenceShearRate=0)
+
+
+def test_thixotropy_adds_the_batch_rest_to_contacts_that_exist_when_switched_on(O):
+    rate, before = 5.0, 100.0  # [Pa/s], [s]
+    m = kin.material(shellKs=2500.0)
+    driver, ids = kin.pair_scene(m, m)
+    p = ref.particle_pair(m, m, 2.5e-3, 2.5e-3)
+    driver.leg(MINUS_X, 0.05e-3 + 0.25e-3)   # the contact forms without the effect
+    formed = next(r for r in driver.rows if r["real"])["time"]
+    omega.engines[2].lawDispatcher.functors[0].effects = [yade.HcssThixotropy(rate=rate, restBefore=before)]
+    start = len(driver.rows)
+    driver.speed = 0.001
+    driver.leg((0.0, 1.0, 0.0), 0.05e-3)
+    shear = driver.rows[start:]
+    first_slip = next(k for k, r in enumerate(shear) if r["sliding"])
+    peak = max(np.linalg.norm(r["shear_force"]) for r in shear[:first_slip])
+    rest = before + shear[first_slip]["time"] - formed  # it has not slid since it formed
+    assert peak == pytest.approx((p.tau_s + rate * rest) * p.area, rel=0.02)
+    assert shear[-1]["phys"].effectState[0] == -1  # flowed: the batch's structure is gone for good

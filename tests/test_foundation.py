@@ -13,7 +13,7 @@ OUR_CLASSES = {
     "IPhys": ["HcssPhys"],
     "IPhysFunctor": ["Ip2_HcssMat_HcssMat_HcssPhys", "Ip2_FrictMat_HcssMat_HcssPhys"],
     "LawFunctor": ["Law2_ScGeom_HcssPhys_HardCoreSoftShell"],
-    "HcssEffect": ["HcssRollingResistance", "HcssThixotropy", "HcssWallSlip"],
+    "HcssEffect": ["HcssHerschelBulkley", "HcssRollingResistance", "HcssThixotropy", "HcssWallSlip"],
 }
 
 

@@ -13,7 +13,6 @@ Then the comparison reports of the baseline and of the model with the claimed ef
 the two versions with their error plot, and ``diagnosis.html`` / ``diagnosis.json``.
 """
 import html
-import json
 import math
 import shutil
 import tempfile

@@ -215,7 +215,7 @@ def rank(observations, baseline, sigma, signatures, alpha=ALPHA):
             out.claimed, out.strengths = pair.effects, pair.strengths
             rivals = [f for f in pairs[1:] if f.bic - pair.bic < BIC_SEPARATION]
             out.indistinct = sorted({e for f in rivals for e in f.effects} - set(pair.effects))
-            out.verdict = (f"Two effects together explain the residuals: " + " and ".join(
+            out.verdict = ("Two effects together explain the residuals: " + " and ".join(
                 f"{e} at {s:.3g}" for e, s in zip(pair.effects, pair.strengths))
                 + f": χ² {base_chi2:.1f} → {pair.chi2:.1f} (the second effect: p = {p2:.2g} over {best.effects[0]} alone).")
             if rivals:
