@@ -1,7 +1,8 @@
 """``extrudem diagnose``: where the model fails, which catalogue effect is missing, and the comparison
 rerun with it (the statistics are in extrudem.diagnosis).
 
-Runs, all under ``<out>/runs`` and shared by every dataset diagnosed into the same ``out``:
+Runs, all under ``<runs>/runs`` (``runs`` defaults to ``out``) and shared by every dataset diagnosed with
+the same ``runs`` folder:
 
 1. the baseline at the packing seed, and at a second seed for the packing scatter;
 2. one signature run per catalogue effect, at its class's default strength, on the baseline's packing;
@@ -14,6 +15,7 @@ the two versions with their error plot, and ``diagnosis.html`` / ``diagnosis.jso
 """
 import html
 import math
+import re
 import shutil
 import tempfile
 import time
@@ -28,11 +30,14 @@ REFINE_TOLERANCE = 0.05
 
 
 def probes():
-    """{effect: (strength attribute, the class's default strength)}."""
+    """{effect: (strength attribute, the class's default strength, largest strength to fit)}: the fit goes to
+    twice the default, or to the upper end of the range the attribute's docstring states ("in [a, b]")."""
     import yade
     out = {}
-    for name, (cls, attr, _) in effects.catalogue().items():
-        out[name] = (attr, float(getattr(getattr(yade, cls)(), attr)))
+    for name, (cls, attr, doc) in effects.catalogue().items():
+        default = float(getattr(getattr(yade, cls)(), attr))
+        stated = re.search(r"in \[\s*([-+0-9.e]+)\s*,\s*([-+0-9.e]+)\s*\]", doc)
+        out[name] = (attr, default, min(2 * default, float(stated.group(2))) if stated else 2 * default)
     return out
 
 
@@ -45,11 +50,14 @@ def _predict(used, model, runs):
     return np.array([np.nan if v is None else v for v in (p(o)[0] for o in used)], float)
 
 
-def diagnose(data_dir, preset, out, seed=1, scatter_seed=2, workers=2, progress=print, tolerance=0.1, refine=2,
-             candidates=None):
-    """Diagnose ``data_dir`` at ``preset``; returns the summary dict also written to diagnosis.json."""
+def diagnose(data_dir, preset, out, seed=1, scatter_seed=3, workers=2, progress=print, tolerance=0.1, refine=2,
+             candidates=None, runs=None):
+    """Diagnose ``data_dir`` at ``preset``; returns the summary dict also written to diagnosis.json. Runs go
+    under ``runs`` (default ``out``): datasets of the same design diagnosed with one ``runs`` share them."""
     t0 = time.time()
     out = Path(out).resolve()
+    runs = out if runs is None else Path(runs).resolve()
+    out.mkdir(parents=True, exist_ok=True)
     data_dir = Path(data_dir).resolve()
     observations, reference, mixes = pipeline.load(data_dir)
     used = diagnosis.usable(observations)
@@ -58,9 +66,9 @@ def diagnose(data_dir, preset, out, seed=1, scatter_seed=2, workers=2, progress=
     base = study.Model(preset, seed, {}, nozzles=())
     other = study.Model(preset, scatter_seed, {}, nozzles=())
     probe = {n: study.Model(preset, seed, {n: {catalogue[n][0]: catalogue[n][1]}}, nozzles=()) for n in names}
-    study.run_many(observations, [base, other, *probe.values()], out, data_dir, workers, progress)
+    study.run_many(observations, [base, other, *probe.values()], runs, data_dir, workers, progress)
 
-    p0, p1 = _predict(used, base, out), _predict(used, other, out)
+    p0, p1 = _predict(used, base, runs), _predict(used, other, runs)
     keep = np.isfinite(p0) & np.isfinite(p1)
     used = [o for o, k in zip(used, keep) if k]
     p0, p1 = p0[keep], p1[keep]
@@ -71,8 +79,8 @@ def diagnose(data_dir, preset, out, seed=1, scatter_seed=2, workers=2, progress=
     r0 = diagnosis.residuals(used, p0)
     fineness = {m: x.fineness_modulus for m, x in mixes.items()}
     findings = diagnosis.structure(used, r0 / sigma, fineness)
-    signatures = {n: diagnosis.Signature(n, [catalogue[n][1]], [_predict(used, probe[n], out)[keep] - p0])
-                  for n in names}
+    signatures = {n: diagnosis.Signature(n, [catalogue[n][1]], [_predict(used, probe[n], runs)[keep] - p0],
+                                         catalogue[n][2]) for n in names}
     ranking = diagnosis.rank(used, p0, sigma, list(signatures.values()))
 
     confirmed = None
@@ -82,8 +90,8 @@ def diagnose(data_dir, preset, out, seed=1, scatter_seed=2, workers=2, progress=
         for step in range(refine + 1):
             spec = {e: {catalogue[e][0]: s} for e, s in zip(ranking.claimed, strengths)}
             model = study.Model(preset, seed, spec, nozzles=())
-            study.run(observations, model, out, data_dir, workers, progress)
-            p = _predict(used, model, out)[keep]
+            study.run(observations, model, runs, data_dir, workers, progress)
+            p = _predict(used, model, runs)[keep]
             history.append({"strengths": list(strengths), "chi2": diagnosis.chi2(used, p, sigma)})
             confirmed = (model, p)
             if len(ranking.claimed) > 1 or step == refine:
@@ -104,7 +112,7 @@ def diagnose(data_dir, preset, out, seed=1, scatter_seed=2, workers=2, progress=
     reports = {}
     for label, m, _ in versions:
         folder = out / ("compare-base" if label == "base" else "compare-" + m.tag)
-        pipeline.compare(data_dir, m, folder, workers=workers, progress=progress, tolerance=tolerance, runs=out)
+        pipeline.compare(data_dir, m, folder, workers=workers, progress=progress, tolerance=tolerance, runs=runs)
         reports[label] = str(folder / "report.html")
 
     summary = {

@@ -85,6 +85,7 @@ class Signature:
     effect: str
     strengths: np.ndarray    # (m,), > 0
     deltas: np.ndarray       # (m, N)
+    upper: float = None      # largest strength to fit (default: twice the largest run)
 
     def __post_init__(self):
         order = np.argsort(self.strengths)
@@ -93,7 +94,7 @@ class Signature:
 
     @property
     def limit(self):
-        return 2.0 * float(self.strengths[-1])
+        return 2.0 * float(self.strengths[-1]) if self.upper is None else float(self.upper)
 
     def __call__(self, s):
         """Prediction change at strength s (piecewise linear, linear past the last point)."""
@@ -105,7 +106,8 @@ class Signature:
 
     def with_point(self, s, delta):
         keep = np.abs(self.strengths - s) > 1e-9 * max(1.0, abs(s))
-        return Signature(self.effect, np.append(self.strengths[keep], s), np.vstack([self.deltas[keep], delta]))
+        return Signature(self.effect, np.append(self.strengths[keep], s), np.vstack([self.deltas[keep], delta]),
+                         self.limit)
 
 
 @dataclass

@@ -12,7 +12,7 @@ from pathlib import Path
 from .results import write_atomic
 
 COLUMNS = ("version", "effects", "preset", "seed", "observations", "chi2", "reduced_chi2", "mean_relative_error",
-           "failing", "dataset", "added")
+           "failing", "sigma", "dataset", "added")
 
 
 def read(path):
@@ -24,12 +24,13 @@ def read(path):
 
 
 def record(path, version, effects, preset, seed, observations, chi2, reduced_chi2, mean_relative_error, failing,
-           dataset):
-    """Add or replace the row of ``version`` (its label) and rewrite the ledger."""
+           dataset, sigma="measurement and packing scatter"):
+    """Add or replace the row of ``version`` (its label) and rewrite the ledger. ``sigma`` says what the χ²'s
+    uncertainties hold (``extrudem compare`` knows only the measurement's; ``diagnose`` adds the packing scatter)."""
     rows = [r for r in read(path) if r["version"] != version]
     rows.append({"version": version, "effects": effects or "none", "preset": preset, "seed": seed,
                  "observations": observations, "chi2": f"{chi2:.6g}", "reduced_chi2": f"{reduced_chi2:.6g}",
-                 "mean_relative_error": f"{mean_relative_error:.6g}", "failing": failing, "dataset": str(dataset),
+                 "mean_relative_error": f"{mean_relative_error:.6g}", "failing": failing, "sigma": sigma, "dataset": str(dataset),
                  "added": time.strftime("%Y-%m-%d %H:%M:%S")})
     buf = io.StringIO()
     w = csv.DictWriter(buf, COLUMNS, lineterminator="\n")

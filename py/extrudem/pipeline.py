@@ -16,9 +16,11 @@ def load(data_dir):
     return observations, reference, mix.mixes_from(observations, mix_rows)
 
 
-def compare(data_dir, model, out, workers=2, progress=print, tolerance=0.1, runs=None):
+def compare(data_dir, model, out, workers=2, progress=print, tolerance=0.1, runs=None, ledger_path=None):
     """Run what ``data_dir`` needs for ``model`` (a study.Model), compare, write the report into
-    ``out``. Runs go under ``runs`` (default ``out``). Returns (comparison DataFrame, path of report.html)."""
+    ``out``. Runs go under ``runs`` (default ``out``). With ``ledger_path`` the version joins that ledger
+    (χ² over the continuous observations with the measurement's uncertainty, or ``tolerance`` × value).
+    Returns (comparison DataFrame, path of report.html)."""
     observations, reference, mixes = load(data_dir)
     data_dir = Path(data_dir).resolve()
     runs = out if runs is None else runs
@@ -33,4 +35,28 @@ def compare(data_dir, model, out, workers=2, progress=print, tolerance=0.1, runs
             f"piston {model.piston_speed} m/s, conveyor {model.conveyor_speed} m/s; calibrated F_max,comp factor "
             f"per mix: {factors}; runs and comparison took {seconds:.0f} s (finished runs reused).")
     page = report.write(out, table, observations, reference, results, mixes, text, model.piston_speed)
+    if ledger_path:
+        record_version(ledger_path, observations, study.predictor(results), model, data_dir, tolerance)
     return table, page
+
+
+def record_version(ledger_path, observations, predict, model, data_dir, tolerance=0.1):
+    """Put ``model``'s errors on the dataset into the ledger. The uncertainty is the measurement's, plus the
+    packing scatter if a diagnosis.json beside the ledger states it (so the rows of a diagnosed dataset compare)."""
+    import json
+    import numpy as np
+    from . import diagnosis, ledger
+    used = [o for o in diagnosis.usable(observations) if predict(o)[0] is not None]
+    p = np.array([predict(o)[0] for o in used], float)
+    sigma = diagnosis.measurement_sigma(used, tolerance)
+    beside = Path(ledger_path).parent / "diagnosis.json"
+    scatter = json.loads(beside.read_text())["seed_scatter"] if beside.is_file() else None
+    if scatter:
+        sigma = np.sqrt(sigma ** 2 + 2 * (np.array([scatter.get(o.experiment, 0.0) for o in used]) * np.abs(p)) ** 2)
+    r = diagnosis.residuals(used, p)
+    chi2 = float(np.sum((r / sigma) ** 2))
+    label = "base" if not model.effects else "+ " + model.effects_text
+    ledger.record(ledger_path, label, model.effects_text, model.preset, model.seed, len(used), chi2,
+                  chi2 / max(len(used) - len(model.effects), 1), float(np.mean(np.abs(r) / np.abs([o.value for o in used]))),
+                  int(np.sum(np.abs(r) > sigma)), data_dir,
+                  sigma="measurement and packing scatter" if scatter else "measurement only")

@@ -25,10 +25,11 @@ from . import data, study
 from .results import write_atomic
 from .validate import require
 
-# The test design per preset: slump tests of every mix, extrusions (mix, nozzle mm) sampled at times [s].
+# The test design per preset: slump tests, extrusions (mix, nozzle mm) sampled at times [s]. At `test` the
+# M1 slump is left out: its ~500 particles sit at the collapse threshold (seeds 1 and 2: 129 and 14 mm).
 DESIGN = {
-    "test": dict(slumps=("M1", "M2", "M3"), extrusions=(("M1", 20), ("M3", 30)), times=(0.4, 0.8, 1.2)),
-    "quick": dict(slumps=("M1", "M2", "M3"), extrusions=(("M1", 20), ("M3", 30)), times=(0.5, 1.0, 1.5, 2.0)),
+    "test": dict(slumps=("M2", "M3"), extrusions=(("M1", 30), ("M3", 25)), times=(0.4, 0.8, 1.2)),
+    "quick": dict(slumps=("M1", "M2", "M3"), extrusions=(("M1", 30), ("M3", 25)), times=(0.5, 1.0, 1.5, 2.0)),
     "paper": dict(slumps=("M1", "M2", "M3"), extrusions=(("M1", 20), ("M2", 25), ("M3", 30)),
                   times=(3.0, 6.0, 9.0, 12.0, 15.0)),
 }
@@ -81,16 +82,30 @@ def noisy(values, noise, seed):
 def synth(effects_spec, noise, seed, out, preset="test", key=None, work=None, workers=2, progress=print):
     """Run the model with ``effects_spec`` ({name: {attribute: value}}) on the design, write the dataset
     into ``out`` (atomically: a temporary folder renamed) and the answer key to ``key``. Returns (out, key)."""
+    return synth_many([(effects_spec, out, key)], noise, seed, preset, work, workers, progress)[0]
+
+
+def synth_many(cases, noise, seed, preset="test", work=None, workers=2, progress=print):
+    """Several datasets [(effects_spec, out, key or None)] of one design, their runs in one batch (``work``:
+    default beside the first dataset). Returns [(out, key)]."""
     require("noise", noise, isinstance(noise, (int, float)) and 0 <= noise <= 0.5, "in [0, 0.5] (a fraction)")
     require("seed", seed, isinstance(seed, int) and seed >= 1, "an integer >= 1")
-    out = Path(out).resolve()
-    key = Path(key).resolve() if key else default_key_path(out)
-    work = Path(work).resolve() if work else default_work(out)
-    require("key", str(key), out not in key.parents, f"outside the dataset folder {out}")
-    require("work", str(work), out not in work.parents and work != out, f"outside the dataset folder {out}")
     observations = design(preset)
-    model = study.Model(preset, seed, effects_spec, nozzles=())
-    study.run(observations, model, work, data.BUNDLED, workers=workers, progress=progress)
+    jobs = []
+    for spec, out, key in cases:
+        out = Path(out).resolve()
+        key = Path(key).resolve() if key else default_key_path(out)
+        jobs.append((spec, out, key))
+    work = Path(work).resolve() if work else default_work(jobs[0][1])
+    for spec, out, key in jobs:
+        require("key", str(key), out not in key.parents, f"outside the dataset folder {out}")
+        require("work", str(work), out not in work.parents and work != out, f"outside the dataset folder {out}")
+    models = [study.Model(preset, seed, spec, nozzles=()) for spec, _, _ in jobs]
+    study.run_many(observations, models, work, data.BUNDLED, workers=workers, progress=progress)
+    return [_write(observations, model, out, key, work, noise, seed) for model, (_, out, key) in zip(models, jobs)]
+
+
+def _write(observations, model, out, key, work, noise, seed):
     predict = study.predictor(study.load(observations, model, work))
     clean = []
     for o in observations:
@@ -111,6 +126,7 @@ def synth(effects_spec, noise, seed, out, preset="test", key=None, work=None, wo
                      "value": f"{v * factor:.{decimals}f}", "unit": unit,
                      "uncertainty": f"{abs(v) * noise * factor:.{decimals + 1}f}", "bound": "",
                      "provenance": PROVENANCE, "note": ""})
+    out.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(dir=out.parent, prefix=f".{out.name}."))
     try:
         (tmp / "observations.csv").write_text(_csv(rows, data.COLUMNS))
@@ -122,7 +138,7 @@ def synth(effects_spec, noise, seed, out, preset="test", key=None, work=None, wo
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
-    answer = {"effects": effects_spec, "noise": noise, "seed": seed, "preset": preset, "dataset": str(out),
+    answer = {"effects": model.effects, "noise": noise, "seed": seed, "preset": model.preset, "dataset": str(out),
               "runs": str(work), "noise_free": [
                   {"experiment": o.experiment, "mix": o.mix, "nozzle_m": None if math.isnan(o.nozzle) else o.nozzle,
                    "time_s": None if math.isnan(o.time) else o.time, "value_SI": v} for o, v in zip(observations, clean)]}

@@ -1,0 +1,68 @@
+"""Data with a hidden effect, at the `test` preset: synth hides it, diagnose must name it.
+
+One campaign serves every test: the datasets (a null one, one per catalogue effect, one with two) are
+made at packing seed 2 with 2 % noise; the diagnoses share one runs folder, so the baseline (seed 1),
+the scatter baseline (seed 3) and the signature runs are made once.
+"""
+import json
+import re
+
+import pytest
+
+from extrudem import diagnose, effects, synth
+
+NOISE = 0.02
+# hidden strengths: inside the fitted range (up to twice the class default), away from the default itself
+HIDDEN = {"rolling-resistance": 0.07, "wall-slip": 150.0, "herschel-bulkley": 0.45, "thixotropy": 3.0}
+PAIR = {"rolling-resistance": 0.07, "wall-slip": 150.0}
+
+
+@pytest.fixture(scope="module")
+def campaign(tmp_path_factory):
+    root = tmp_path_factory.mktemp("hidden")
+    runs = root / "runs"
+    cases = {"null": {}, "pair": {k: {"": v} for k, v in PAIR.items()}}
+    cases.update({name: {name: {"": v}} for name, v in HIDDEN.items()})
+    out = {}
+    for case, spec in cases.items():
+        spec = effects.parse(",".join(f"{n}={a['']}" for n, a in spec.items()))
+        folder, key = synth.synth(spec, NOISE, 2, root / case, preset="test", work=runs, progress=None)
+        out[case] = {"data": folder, "key": json.loads(key.read_text())}
+    for case in cases:
+        out[case]["diagnosis"] = diagnose.diagnose(out[case]["data"], "test", root / f"{case}-diagnosis", runs=runs,
+                                                   refine=1, progress=None)
+    return out
+
+
+def test_the_dataset_does_not_reveal_the_hidden_effect(campaign):
+    c = campaign["rolling-resistance"]
+    files = sorted(c["data"].iterdir())
+    assert [f.name for f in files] == ["mixes.csv", "observations.csv"]
+    text = "".join(f.read_text() for f in files).lower()
+    for word in list(effects.catalogue()) + ["rolling", "coefficient", "effect", "seed", "0.07", "hidden"]:
+        assert word not in text, word
+    assert c["key"]["effects"] == {"rolling-resistance": {"coefficient": 0.07}}
+
+
+@pytest.mark.parametrize("name", sorted(HIDDEN))
+def test_a_hidden_effect_is_found_and_the_error_falls_to_the_noise(campaign, name):
+    d = campaign[name]["diagnosis"]
+    assert d["claimed"] and d["claimed"][0] == name, d["verdict"]
+    assert d["strengths"][0] == pytest.approx(HIDDEN[name], rel=0.25), d["verdict"]
+    before, after = d["versions"][0], d["versions"][-1]
+    assert after["reduced_chi2"] <= 2.0, d["versions"]
+    assert after["chi2"] < before["chi2"]
+
+
+def test_no_effect_is_claimed_in_a_null_dataset(campaign):
+    d = campaign["null"]["diagnosis"]
+    assert d["claimed"] == [], d["verdict"]
+    assert d["verdict"].startswith("No candidate explains the residuals")
+
+
+def test_two_hidden_effects_are_found_or_declared_inseparable(campaign):
+    d = campaign["pair"]["diagnosis"]
+    found = set(d["claimed"])
+    if found != set(PAIR):
+        assert set(PAIR) <= found | set(d["indistinct"]), d["verdict"]
+        assert re.search(r"cannot be told apart|Not separable", d["verdict"]), d["verdict"]
