@@ -13,8 +13,8 @@ from extrudem import diagnose, effects, synth
 
 NOISE = 0.02
 # hidden strengths: inside the fitted range (up to twice the class default), away from the default itself
-HIDDEN = {"rolling-resistance": 0.07, "wall-slip": 150.0, "herschel-bulkley": 0.45, "thixotropy": 3.0}
-PAIR = {"rolling-resistance": 0.07, "wall-slip": 150.0}
+HIDDEN = {"rolling-resistance": 0.07, "wall-slip": 350.0, "herschel-bulkley": 0.8, "thixotropy": 3.0}
+PAIR = {"rolling-resistance": 0.07, "wall-slip": 350.0}
 
 
 @pytest.fixture(scope="module")
@@ -23,14 +23,14 @@ def campaign(tmp_path_factory):
     runs = root / "runs"
     cases = {"null": {}, "pair": {k: {"": v} for k, v in PAIR.items()}}
     cases.update({name: {name: {"": v}} for name, v in HIDDEN.items()})
-    out = {}
-    for case, spec in cases.items():
-        spec = effects.parse(",".join(f"{n}={a['']}" for n, a in spec.items()))
-        folder, key = synth.synth(spec, NOISE, 2, root / case, preset="test", work=runs, progress=None)
-        out[case] = {"data": folder, "key": json.loads(key.read_text())}
-    for case in cases:
-        out[case]["diagnosis"] = diagnose.diagnose(out[case]["data"], "test", root / f"{case}-diagnosis", runs=runs,
-                                                   refine=1, progress=None)
+    specs = [effects.parse(",".join(f"{n}={a['']}" for n, a in spec.items())) for spec in cases.values()]
+    made = synth.synth_many([(spec, root / case, None) for spec, case in zip(specs, cases)], NOISE, 2, "test",
+                            work=runs, progress=None)
+    out = {case: {"data": folder, "key": json.loads(key.read_text())} for case, (folder, key) in zip(cases, made)}
+    found = diagnose.diagnose_many([(out[c]["data"], root / f"{c}-diagnosis") for c in cases], "test", runs=runs,
+                                   refine=0, progress=None)
+    for case, d in zip(cases, found):
+        out[case]["diagnosis"] = d
     return out
 
 

@@ -50,84 +50,113 @@ def _predict(used, model, runs):
     return np.array([np.nan if v is None else v for v in (p(o)[0] for o in used)], float)
 
 
-def diagnose(data_dir, preset, out, seed=1, scatter_seed=3, workers=2, progress=print, tolerance=0.1, refine=2,
-             candidates=None, runs=None):
-    """Diagnose ``data_dir`` at ``preset``; returns the summary dict also written to diagnosis.json. Runs go
-    under ``runs`` (default ``out``): datasets of the same design diagnosed with one ``runs`` share them."""
+class Case:
+    """One dataset under diagnosis: its data, the statistics, the confirmation so far."""
+
+    def __init__(self, data_dir, out, preset, seed):
+        self.data_dir, self.out = Path(data_dir).resolve(), Path(out).resolve()
+        self.observations, self.reference, self.mixes = pipeline.load(self.data_dir)
+        self.inputs = pipeline.inputs_digest(self.data_dir)
+        self.used = diagnosis.usable(self.observations)
+        self.preset, self.seed = preset, seed
+        self.history, self.confirmed, self.pending = [], None, None
+
+    def model(self, seed=None, spec=None):
+        return study.Model(self.preset, self.seed if seed is None else seed, spec or {}, nozzles=(), inputs=self.inputs)
+
+    def predict(self, model, runs):
+        p = _predict(self.used, model, runs)
+        return p if not hasattr(self, "keep") else p[self.keep]
+
+
+def diagnose(data_dir, preset, out, **options):
+    """Diagnose ``data_dir`` at ``preset``; returns the summary dict also written to ``out``/diagnosis.json."""
+    return diagnose_many([(data_dir, out)], preset, **options)[0]
+
+
+def diagnose_many(cases, preset, seed=1, scatter_seed=3, workers=2, progress=print, tolerance=0.1, refine=2,
+                  candidates=None, runs=None):
+    """Diagnose several datasets [(data_dir, out)], their runs batched together (and shared where the datasets
+    share the model's inputs). Runs go under ``runs`` (default: the first ``out``). Returns the summaries."""
     t0 = time.time()
-    out = Path(out).resolve()
-    runs = out if runs is None else Path(runs).resolve()
-    out.mkdir(parents=True, exist_ok=True)
-    data_dir = Path(data_dir).resolve()
-    observations, reference, mixes = pipeline.load(data_dir)
-    used = diagnosis.usable(observations)
+    cases = [Case(d, o, preset, seed) for d, o in cases]
+    runs = cases[0].out if runs is None else Path(runs).resolve()
     catalogue = probes()
     names = sorted(candidates or catalogue)
-    base = study.Model(preset, seed, {}, nozzles=())
-    other = study.Model(preset, scatter_seed, {}, nozzles=())
-    probe = {n: study.Model(preset, seed, {n: {catalogue[n][0]: catalogue[n][1]}}, nozzles=()) for n in names}
-    study.run_many(observations, [base, other, *probe.values()], runs, data_dir, workers, progress)
 
-    p0, p1 = _predict(used, base, runs), _predict(used, other, runs)
-    keep = np.isfinite(p0) & np.isfinite(p1)
-    used = [o for o, k in zip(used, keep) if k]
-    p0, p1 = p0[keep], p1[keep]
-    scatter = diagnosis.seed_scatter(used, p0, p1)
-    s_meas = diagnosis.measurement_sigma(used, tolerance)
-    s_seed = np.array([scatter[o.experiment] * abs(p) for o, p in zip(used, p0)])
-    sigma = np.sqrt(s_meas ** 2 + 2 * s_seed ** 2)
-    r0 = diagnosis.residuals(used, p0)
-    fineness = {m: x.fineness_modulus for m, x in mixes.items()}
-    findings = diagnosis.structure(used, r0 / sigma, fineness)
-    signatures = {n: diagnosis.Signature(n, [catalogue[n][1]], [_predict(used, probe[n], runs)[keep] - p0],
-                                         catalogue[n][2]) for n in names}
-    ranking = diagnosis.rank(used, p0, sigma, list(signatures.values()))
+    def run(pairs):  # [(case, model)] in one batch
+        study.run_sets([(c.observations, m, c.data_dir) for c, m in pairs], runs, workers, progress)
 
-    confirmed = None
-    history = []
-    if ranking.claimed:
-        strengths = [_round(s) for s in ranking.strengths]
-        for step in range(refine + 1):
-            spec = {e: {catalogue[e][0]: s} for e, s in zip(ranking.claimed, strengths)}
-            model = study.Model(preset, seed, spec, nozzles=())
-            study.run(observations, model, runs, data_dir, workers, progress)
-            p = _predict(used, model, runs)[keep]
-            history.append({"strengths": list(strengths), "chi2": diagnosis.chi2(used, p, sigma)})
-            confirmed = (model, p)
-            if len(ranking.claimed) > 1 or step == refine:
-                break
-            e = ranking.claimed[0]
-            signatures[e] = signatures[e].with_point(strengths[0], p - p0)
-            new = _round(diagnosis.fit_one(used, p0, sigma, signatures[e]).strengths[0])
-            if abs(new - strengths[0]) <= REFINE_TOLERANCE * max(abs(strengths[0]), 1e-12):
-                break
-            strengths = [new]
+    run([(c, m) for c in cases for m in [c.model(), c.model(scatter_seed)] +
+         [c.model(spec={n: {catalogue[n][0]: catalogue[n][1]}}) for n in names]])
+    for c in cases:
+        c.out.mkdir(parents=True, exist_ok=True)
+        p0, p1 = c.predict(c.model(), runs), c.predict(c.model(scatter_seed), runs)
+        c.keep = np.isfinite(p0) & np.isfinite(p1)
+        c.used = [o for o, k in zip(c.used, c.keep) if k]
+        c.p0, p1 = p0[c.keep], p1[c.keep]
+        c.scatter = diagnosis.seed_scatter(c.used, c.p0, p1)
+        s_seed = np.array([c.scatter[o.experiment] * abs(p) for o, p in zip(c.used, c.p0)])
+        c.sigma = np.sqrt(diagnosis.measurement_sigma(c.used, tolerance) ** 2 + 2 * s_seed ** 2)
+        c.r0 = diagnosis.residuals(c.used, c.p0)
+        c.findings = diagnosis.structure(c.used, c.r0 / c.sigma, {m: x.fineness_modulus for m, x in c.mixes.items()})
+        c.signatures = {n: diagnosis.Signature(n, [catalogue[n][1]], [c.predict(c.model(spec={n: {
+            catalogue[n][0]: catalogue[n][1]}}), runs) - c.p0], catalogue[n][2]) for n in names}
+        c.ranking = diagnosis.rank(c.used, c.p0, c.sigma, list(c.signatures.values()))
+        if c.ranking.claimed:
+            c.pending = [_round(x) for x in c.ranking.strengths]
 
-    versions = [("base", base, p0)] + ([("+ " + " + ".join(ranking.claimed), *confirmed)] if confirmed else [])
-    errors = [_errors(used, p, sigma, len(m.effects)) for _, m, p in versions]
-    ledger_path = out / "ledger.csv"
+    # confirmation rounds: every pending case's run in one batch, then each refits
+    for step in range(refine + 1):
+        todo = [c for c in cases if c.pending]
+        if not todo:
+            break
+        specs = {id(c): {e: {catalogue[e][0]: x} for e, x in zip(c.ranking.claimed, c.pending)} for c in todo}
+        run([(c, c.model(spec=specs[id(c)])) for c in todo])
+        for c in todo:
+            model = c.model(spec=specs[id(c)])
+            p = c.predict(model, runs)
+            c.history.append({"strengths": list(c.pending), "chi2": diagnosis.chi2(c.used, p, c.sigma)})
+            c.confirmed, done = (model, p), c.pending
+            c.pending = None
+            if len(c.ranking.claimed) == 1 and step < refine:
+                e = c.ranking.claimed[0]
+                c.signatures[e] = c.signatures[e].with_point(done[0], p - c.p0)
+                new = _round(diagnosis.fit_one(c.used, c.p0, c.sigma, c.signatures[e]).strengths[0])
+                if abs(new - done[0]) > REFINE_TOLERANCE * max(abs(done[0]), 1e-12):
+                    c.pending = [new]
+    return [_finish(c, catalogue, runs, scatter_seed, workers, progress, tolerance, time.time() - t0) for c in cases]
+
+
+def _finish(c, catalogue, runs, scatter_seed, workers, progress, tolerance, seconds):
+    """Ledger, comparison reports, diagnosis.html and diagnosis.json of one case."""
+    versions = [("base", c.model(), c.p0)]
+    if c.confirmed:
+        versions.append(("+ " + " + ".join(c.ranking.claimed), *c.confirmed))
+    errors = [_errors(c.used, p, c.sigma, len(m.effects)) for _, m, p in versions]
+    ledger_path = c.out / "ledger.csv"
     for (label, m, _), err in zip(versions, errors):
-        ledger.record(ledger_path, label, m.effects_text, preset, seed, len(used), err["chi2"], err["reduced_chi2"],
-                      err["mean_relative_error"], err["failing"], data_dir)
+        ledger.record(ledger_path, label, m.effects_text, c.preset, c.seed, len(c.used), err["chi2"],
+                      err["reduced_chi2"], err["mean_relative_error"], err["failing"], c.data_dir)
     reports = {}
     for label, m, _ in versions:
-        folder = out / ("compare-base" if label == "base" else "compare-" + m.tag)
-        pipeline.compare(data_dir, m, folder, workers=workers, progress=progress, tolerance=tolerance, runs=runs)
+        folder = c.out / ("compare-base" if label == "base" else "compare-" + m.tag)
+        pipeline.compare(c.data_dir, m, folder, workers=workers, progress=progress, tolerance=tolerance, runs=runs)
         reports[label] = str(folder / "report.html")
-
+    r = c.ranking
     summary = {
-        "dataset": str(data_dir), "preset": preset, "seed": seed, "scatter_seed": scatter_seed,
-        "observations": len(used), "seed_scatter": scatter,
-        "failing": [_row(o, p, s) for o, p, r, s in zip(used, p0, r0, sigma) if abs(r) > s],
-        "findings": [f.__dict__ for f in findings],
-        "candidates": [_fit_row(f) for f in ranking.singles], "pairs": [_fit_row(f) for f in ranking.pairs],
-        "claimed": list(ranking.claimed), "strengths": history[-1]["strengths"] if history else [],
-        "strength_attributes": [catalogue[e][0] for e in ranking.claimed], "indistinct": ranking.indistinct,
-        "verdict": ranking.verdict, "confirmations": history,
+        "dataset": str(c.data_dir), "preset": c.preset, "seed": c.seed, "scatter_seed": scatter_seed,
+        "observations": len(c.used), "seed_scatter": c.scatter,
+        "failing": [_row(o, p, s) for o, p, res, s in zip(c.used, c.p0, c.r0, c.sigma) if abs(res) > s],
+        "findings": [f.__dict__ for f in c.findings],
+        "candidates": [_fit_row(f) for f in r.singles], "pairs": [_fit_row(f) for f in r.pairs],
+        "claimed": list(r.claimed), "strengths": c.history[-1]["strengths"] if c.history else [],
+        "strength_attributes": [catalogue[e][0] for e in r.claimed], "indistinct": r.indistinct,
+        "verdict": r.verdict, "confirmations": c.history,
         "versions": [{"version": label, "effects": m.effects_text, **err} for (label, m, _), err in zip(versions, errors)],
-        "reports": reports, "seconds": round(time.time() - t0, 1)}
-    _page(out, summary, ledger_path)
-    write_json(out / "diagnosis.json", summary)
+        "reports": reports, "seconds": round(seconds, 1)}
+    _page(c.out, summary, ledger_path)
+    write_json(c.out / "diagnosis.json", summary)
     return summary
 
 

@@ -16,6 +16,17 @@ def load(data_dir):
     return observations, reference, mix.mixes_from(observations, mix_rows)
 
 
+def inputs_digest(data_dir):
+    """A short digest of what the runs take from a dataset (mixes.csv, the rheometer rows): datasets with the
+    same digest can share runs."""
+    import hashlib
+    observations, _, mix_rows = data.load_dataset(data_dir)
+    rows = sorted((o.experiment, o.mix, o.value) for o in observations if o.experiment in mix.RHEOLOGY)
+    text = repr((rows, sorted((m, sorted((k, str(v)) for k, v in r.items() if k != "provenance"))
+                              for m, r in mix_rows.items())))
+    return hashlib.sha256(text.encode()).hexdigest()[:8]
+
+
 def compare(data_dir, model, out, workers=2, progress=print, tolerance=0.1, runs=None, ledger_path=None):
     """Run what ``data_dir`` needs for ``model`` (a study.Model), compare, write the report into
     ``out``. Runs go under ``runs`` (default ``out``). With ``ledger_path`` the version joins that ledger

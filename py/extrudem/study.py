@@ -38,6 +38,7 @@ class Model:
     piston_speed: float = 0.015     # [m/s], the paper's simulations (the experiment: 0.020)
     conveyor_speed: float = 0.020   # [m/s]
     nozzles: tuple = (15, 20, 25, 30, 35)  # [mm] extruded for every mix besides the dataset's own
+    inputs: str = ""                # a digest of the dataset's model inputs (mixes, rheology), in the run folder
 
     def __post_init__(self):
         require("preset", self.preset, self.preset in PRESETS, f"one of {list(PRESETS)}")
@@ -53,7 +54,7 @@ class Model:
         return re.sub(r"[^A-Za-z0-9.=_-]+", "_", self.effects_text) or "base"
 
     def folder(self, out):
-        return Path(out) / "runs" / f"{self.preset}-seed{self.seed}"
+        return Path(out) / "runs" / (f"{self.preset}-seed{self.seed}" + (f"-{self.inputs}" if self.inputs else ""))
 
 
 def needed(observations, extra=()):
@@ -130,9 +131,15 @@ def run(observations, model, out, data_dir, workers=2, progress=print):
 def run_many(observations, models, out, data_dir, workers=2, progress=print):
     """As ``run`` for several model versions at once: their calibrations (shared by versions with the same
     preset and seed), then all their tests in one batch, so the cores stay busy."""
+    return run_sets([(observations, m, data_dir) for m in models], out, workers, progress)
+
+
+def run_sets(sets, out, workers=2, progress=print):
+    """``run_many`` for [(observations, model, data_dir)]: several datasets' runs in one batch. Runs of the
+    same folder are made once, so the datasets must share the model's inputs (``Model.inputs`` tells)."""
     outcomes = []
-    for jobs in (lambda: [j for m in models for j in calibration_jobs(observations, m, out, data_dir)],
-                 lambda: [j for m in models for j in test_jobs(observations, m, out, data_dir)]):
+    for jobs in (lambda: [j for obs, m, d in sets for j in calibration_jobs(obs, m, out, d)],
+                 lambda: [j for obs, m, d in sets for j in test_jobs(obs, m, out, d)]):
         batch = campaign.run(_distinct(jobs()), workers=workers, progress=progress)
         outcomes += batch
         failed = [o for o in batch if o.status == "failed"]

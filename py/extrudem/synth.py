@@ -25,11 +25,12 @@ from . import data, study
 from .results import write_atomic
 from .validate import require
 
-# The test design per preset: slump tests, extrusions (mix, nozzle mm) sampled at times [s]. At `test` the
-# M1 slump is left out: its ~500 particles sit at the collapse threshold (seeds 1 and 2: 129 and 14 mm).
+# The test design per preset: slump tests, extrusions (mix, nozzle mm) sampled at times [s]. At `test` M1 is
+# left out: its ~500-particle slump sits at the collapse threshold (seeds 1 and 2: 129 and 14 mm), and its
+# extrusions cost twice those of M3 (46 s against 18 s through 30 and 25 mm).
 DESIGN = {
-    "test": dict(slumps=("M2", "M3"), extrusions=(("M1", 30), ("M3", 25)), times=(0.4, 0.8, 1.2)),
-    "quick": dict(slumps=("M1", "M2", "M3"), extrusions=(("M1", 30), ("M3", 25)), times=(0.5, 1.0, 1.5, 2.0)),
+    "test": dict(slumps=("M2", "M3"), extrusions=(("M2", 30), ("M3", 25)), times=(0.4, 0.8, 1.2)),
+    "quick": dict(slumps=("M2", "M3"), extrusions=(("M2", 30), ("M3", 25)), times=(0.5, 1.0, 1.5, 2.0)),
     "paper": dict(slumps=("M1", "M2", "M3"), extrusions=(("M1", 20), ("M2", 25), ("M3", 30)),
                   times=(3.0, 6.0, 9.0, 12.0, 15.0)),
 }
@@ -100,7 +101,9 @@ def synth_many(cases, noise, seed, preset="test", work=None, workers=2, progress
     for spec, out, key in jobs:
         require("key", str(key), out not in key.parents, f"outside the dataset folder {out}")
         require("work", str(work), out not in work.parents and work != out, f"outside the dataset folder {out}")
-    models = [study.Model(preset, seed, spec, nozzles=()) for spec, _, _ in jobs]
+    from .pipeline import inputs_digest
+    inputs = inputs_digest(data.BUNDLED)  # the paper's mixes and rheology: the runs diagnose makes of our datasets
+    models = [study.Model(preset, seed, spec, nozzles=(), inputs=inputs) for spec, _, _ in jobs]
     study.run_many(observations, models, work, data.BUNDLED, workers=workers, progress=progress)
     return [_write(observations, model, out, key, work, noise, seed) for model, (_, out, key) in zip(models, jobs)]
 

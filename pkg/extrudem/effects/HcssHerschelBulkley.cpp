@@ -18,7 +18,7 @@ public:
 		"thickness) and the viscous force :math:`\\mu_pA v_s/\\delta` is multiplied by "
 		":math:`(\\dot\\gamma/\\dot\\gamma_{ref})^{n-1}`. The static and dynamic yield forces are unchanged. "
 		"Strength: ``indexExcess`` :math:`=n-1` (0: Bingham, the base model).",
-		((Real, indexExcess, 0.3, Attr::triggerPostLoad, "Flow index minus one, :math:`n-1` [-], in [-0.7, 1] (> 0 shear thickening, < 0 shear thinning)."))
+		((Real, indexExcess, 0.6, Attr::triggerPostLoad, "Flow index minus one, :math:`n-1` [-], in [-0.7, 1] (> 0 shear thickening, < 0 shear thinning)."))
 		((Real, referenceShearRate, 10.0, Attr::triggerPostLoad, "Shear rate :math:`\\dot\\gamma_{ref}` [1/s] at which the Bingham viscosity :math:`\\mu_p` holds, in [0.01, 1e4] (a rheometer's mid range)."))
 	);
 	// clang-format on

@@ -19,7 +19,7 @@ public:
 		"a time no simulation spends. Flow (a sliding step) destroys the structure: the contact loses "
 		"``restBefore`` and its rest time restarts from zero. The flowing (Bingham) force is unchanged.",
 		((Real, rate, 2.0, Attr::triggerPostLoad, "Structuration rate :math:`A_{thix}` [Pa/s], in [0, 1000] (Roussel: 0.1–0.5 for self-compacting concrete, above 0.5 for thixotropic mixes; printable mixes reach several Pa/s)."))
-		((Real, restBefore, 120.0, Attr::triggerPostLoad, "Rest of the batch before the test [s], in [0, 3600]."))
+		((Real, restBefore, 600.0, Attr::triggerPostLoad, "Rest of the batch before the test [s], in [0, 3600] (default: the ten minutes from mixing to testing)."))
 	);
 	// clang-format on
 };

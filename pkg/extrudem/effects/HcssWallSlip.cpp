@@ -15,7 +15,7 @@ public:
 		"stress :math:`\\tau_{0,i}` [Pa] and viscous constant :math:`\\eta_i` [Pa·s/m], v the sliding speed. "
 		"On the particle's paste area A it adds :math:`\\tau_{0,i}A+\\eta_iAv` to the wall contact's Coulomb "
 		"friction. Applies at walls only.",
-		((Real, yieldStress, 100.0, Attr::triggerPostLoad, "Interface yield stress :math:`\\tau_{0,i}` [Pa], in [0, 1e4]."))
+		((Real, yieldStress, 250.0, Attr::triggerPostLoad, "Interface yield stress :math:`\\tau_{0,i}` [Pa], in [0, 1e4]."))
 		((Real, viscousConstant, 0.0, Attr::triggerPostLoad, "Interface viscous constant :math:`\\eta_i` [Pa·s/m], in [0, 1e6]."))
 	);
 	// clang-format on
