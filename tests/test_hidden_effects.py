@@ -66,3 +66,16 @@ def test_two_hidden_effects_are_found_or_declared_inseparable(campaign):
     if found != set(PAIR):
         assert set(PAIR) <= found | set(d["indistinct"]), d["verdict"]
         assert re.search(r"cannot be told apart|Not separable", d["verdict"]), d["verdict"]
+
+
+def test_the_diagnosis_page_renders_with_its_ledger(campaign):
+    from pathlib import Path
+    from extrudem import ledger, report
+    d = campaign["rolling-resistance"]["diagnosis"]
+    out = Path(d["reports"]["base"]).parents[1]
+    assert report.chromium_check(out / "diagnosis.html") == "ok"
+    rows = ledger.read(out / "ledger.csv")
+    assert [r["version"] for r in rows] == ["base", "+ rolling-resistance"]
+    assert float(rows[1]["chi2"]) < float(rows[0]["chi2"])
+    for page in d["reports"].values():
+        assert Path(page).is_file()

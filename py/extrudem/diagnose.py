@@ -65,8 +65,8 @@ class Case:
         return study.Model(self.preset, self.seed if seed is None else seed, spec or {}, nozzles=(), inputs=self.inputs)
 
     def predict(self, model, runs):
-        p = _predict(self.used, model, runs)
-        return p if not hasattr(self, "keep") else p[self.keep]
+        """Predictions of ``model`` for the observations in use."""
+        return _predict(self.used, model, runs)
 
 
 def diagnose(data_dir, preset, out, **options):
@@ -191,6 +191,8 @@ img{{max-width:100%;border:1px solid #ddd}}</style></head>
 <h2>Where the model fails</h2><p>{n} observations with uncertainties (measurement ⊕ packing scatter
 {scatter}); residual = model − measurement. {nfail} fail beyond their uncertainty:</p>{failing}
 <h2>Structure of the residuals</h2><ul>{findings}</ul>
+<p>Piston speed: the measurement format holds no piston speed, so every extrusion is compared at the model's
+one speed and no trend with speed is tested.</p>
 <h2>Candidates</h2><p>One effect each, fitted on its signature (runs on the baseline's packing); ranked by BIC.
 Claimed only when the likelihood-ratio p-value is below {alpha}/number of candidates.</p>{candidates}
 <h2>Pairs</h2>{pairs}

@@ -1,7 +1,7 @@
 """The ledger of model versions on a dataset: which effects at which strengths, and their errors.
 
 One CSV row per version (``ledger.csv``), rewritten atomically; a version already in the ledger is
-replaced, not repeated. ``plot`` draws the error against the versions in the order they were added, so
+replaced where it stands, not repeated. ``plot`` draws the error against the versions in the order they were added, so
 the fall of the error as effects join the model is one picture.
 """
 import csv
@@ -25,13 +25,18 @@ def read(path):
 
 def record(path, version, effects, preset, seed, observations, chi2, reduced_chi2, mean_relative_error, failing,
            dataset, sigma="measurement and packing scatter"):
-    """Add or replace the row of ``version`` (its label) and rewrite the ledger. ``sigma`` says what the χ²'s
-    uncertainties hold (``extrudem compare`` knows only the measurement's; ``diagnose`` adds the packing scatter)."""
-    rows = [r for r in read(path) if r["version"] != version]
-    rows.append({"version": version, "effects": effects or "none", "preset": preset, "seed": seed,
+    """Add the row of ``version`` (its label), or replace it where it stands, and rewrite the ledger. ``sigma``
+    says what the χ²'s uncertainties hold (``extrudem compare`` alone knows only the measurement's)."""
+    rows = read(path)
+    row = {"version": version, "effects": effects or "none", "preset": preset, "seed": seed,
                  "observations": observations, "chi2": f"{chi2:.6g}", "reduced_chi2": f"{reduced_chi2:.6g}",
                  "mean_relative_error": f"{mean_relative_error:.6g}", "failing": failing, "sigma": sigma, "dataset": str(dataset),
-                 "added": time.strftime("%Y-%m-%d %H:%M:%S")})
+                 "added": time.strftime("%Y-%m-%d %H:%M:%S")}
+    where = [i for i, r in enumerate(rows) if r["version"] == version]
+    if where:
+        rows[where[0]] = row
+    else:
+        rows.append(row)
     buf = io.StringIO()
     w = csv.DictWriter(buf, COLUMNS, lineterminator="\n")
     w.writeheader()
