@@ -114,7 +114,9 @@ def test_residual_structure_in_plain_words():
 def test_seed_scatter_of_a_known_relative_spread():
     obs = design()
     a = np.full(len(obs), 100.0)
-    b = a * np.where([o.experiment == "slump" for o in obs], 1.1, 1.0)
-    s = diagnosis.seed_scatter(obs, a, b)
-    assert s["extrusion_force"] == 0.0
-    assert s["slump"] == pytest.approx(0.1 / 1.05 / math.sqrt(2), rel=1e-9)
+    spread = np.where([o.experiment == "slump" for o in obs], 10.0, 0.0)
+    s = diagnosis.seed_scatter(obs, [a - spread, a, a + spread])  # sample std 10 about a mean of 100
+    assert s["extrusion_force M1 D20"] == 0.0 and s["extrusion_force M3 D30"] == 0.0
+    assert s["slump M2"] == pytest.approx(0.1, rel=1e-12)
+    sigma = diagnosis.scatter_sigma(obs, a, s)
+    assert sigma[0] == pytest.approx(10.0) and sigma[-1] == 0.0

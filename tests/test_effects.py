@@ -72,8 +72,27 @@ def test_thixotropy_raises_the_break_away_force_with_the_time_at_rest(O):
     assert rest > hold
     assert peak == pytest.approx((p.tau_s + rate * rest) * p.area, rel=0.02)
     assert peak > 1.15 * p.tau_s * p.area  # well above the break-away force without build-up
-    # flowing destroys the structure: the contact's rest time restarts
-    assert shear[-1]["phys"].restAge < 0.01
+
+
+def test_thixotropic_structure_relaxes_under_flow_as_roussel_s_equation(O):
+    rate, alpha = 1000.0, 0.2  # [Pa/s], [-]: d(structure)/dt = rate - alpha * structure * shear rate
+    m = kin.material(shellKs=2500.0)
+    driver, ids = kin.pair_scene(m, m, ratcheting=False, effects=[yade.HcssThixotropy(rate=rate, breakdown=alpha)])
+    p = ref.particle_pair(m, m, 2.5e-3, 2.5e-3)
+    driver.leg(MINUS_X, 0.05e-3 + 0.25e-3)
+    omega.run(int(round(0.2 / kin.DT)), True)
+    start = len(driver.rows)
+    driver.speed = 0.001
+    driver.leg((0.0, 1.0, 0.0), 0.4e-3)
+    flow = [r for r in driver.rows[start:] if r["sliding"]][20:]
+    # the structure is what the flowing force carries beyond Bingham's
+    x = np.array([(np.linalg.norm(r["shear_force"]) - ref.bingham_shear_force(p, r["overlap"], r["shear_speed"])) / p.area
+                  for r in flow])
+    gamma = np.mean([r["shear_speed"] / (p.total_shell - r["overlap"]) for r in flow])
+    steady = rate / (alpha * gamma)
+    t = np.array([r["time"] for r in flow]) - flow[0]["time"]
+    assert t[-1] > 0.3 and abs(x[0] - steady) > 0.5 * steady  # far from steady at first
+    np.testing.assert_allclose(x - steady, (x[0] - steady) * np.exp(-alpha * gamma * t), rtol=0.02, atol=0.01 * steady)
 
 
 def test_thixotropy_rate_is_validated():
@@ -167,4 +186,3 @@ def test_thixotropy_adds_the_batch_rest_to_contacts_that_exist_when_switched_on(
     peak = max(np.linalg.norm(r["shear_force"]) for r in shear[:first_slip])
     rest = before + shear[first_slip]["time"] - formed  # it has not slid since it formed
     assert peak == pytest.approx((p.tau_s + rate * rest) * p.area, rel=0.02)
-    assert shear[-1]["phys"].effectState[0] == -1  # flowed: the batch's structure is gone for good

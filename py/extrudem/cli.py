@@ -97,7 +97,7 @@ def cmd_diagnose(args):
     from .validate import ParameterError
     try:
         pipeline.load(args.data)  # a malformed dataset stops here, before anything is written
-        s = diagnose.diagnose(args.data, args.preset, args.out, seed=args.seed, scatter_seed=args.scatter_seed,
+        s = diagnose.diagnose(args.data, args.preset, args.out, seed=args.seed, scatter_seeds=args.scatter_seed or (3, 4),
                               workers=args.workers)
     except (data.DataError, ParameterError) as e:
         print(f"extrudem diagnose: {e}", file=sys.stderr)
@@ -186,8 +186,8 @@ def build_parser():
     s.add_argument("--data", default=str(runtime.ROOT / "data" / "paper"), help="dataset folder (default: %(default)s)")
     s.add_argument("--preset", default="quick", help="test, quick or paper (default: %(default)s)")
     s.add_argument("--seed", type=int, default=1, help="packing seed of the model (default: %(default)s)")
-    s.add_argument("--scatter-seed", type=int, default=3,
-                   help="second packing seed, for the packing scatter (default: %(default)s)")
+    s.add_argument("--scatter-seed", type=int, action="append", default=None,
+                   help="more packing seeds, for the packing scatter (repeatable; default: 3 and 4)")
     s.add_argument("--workers", type=int, default=2, help="simultaneous runs (default: %(default)s)")
     s.add_argument("--out", default="results/diagnose", help="report folder (default: %(default)s)")
     s.set_defaults(func=cmd_diagnose)

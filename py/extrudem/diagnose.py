@@ -4,7 +4,7 @@ rerun with it (the statistics are in extrudem.diagnosis).
 Runs, all under ``<runs>/runs`` (``runs`` defaults to ``out``) and shared by every dataset diagnosed with
 the same ``runs`` folder:
 
-1. the baseline at the packing seed, and at a second seed for the packing scatter;
+1. the baseline at the packing seed, and at two more seeds for the packing scatter;
 2. one signature run per catalogue effect, at its class's default strength, on the baseline's packing;
 3. confirmation: the claimed effect(s) at the fitted strength(s), on the same packing. For one effect
    the confirmed run joins its signature and the fit is redone, up to ``refine`` times, until the
@@ -74,7 +74,7 @@ def diagnose(data_dir, preset, out, **options):
     return diagnose_many([(data_dir, out)], preset, **options)[0]
 
 
-def diagnose_many(cases, preset, seed=1, scatter_seed=3, workers=2, progress=print, tolerance=0.1, refine=2,
+def diagnose_many(cases, preset, seed=1, scatter_seeds=(3, 4), workers=2, progress=print, tolerance=0.1, refine=2,
                   candidates=None, runs=None):
     """Diagnose several datasets [(data_dir, out)], their runs batched together (and shared where the datasets
     share the model's inputs). Runs go under ``runs`` (default: the first ``out``). Returns the summaries."""
@@ -87,16 +87,17 @@ def diagnose_many(cases, preset, seed=1, scatter_seed=3, workers=2, progress=pri
     def run(pairs):  # [(case, model)] in one batch
         study.run_sets([(c.observations, m, c.data_dir) for c, m in pairs], runs, workers, progress)
 
-    run([(c, m) for c in cases for m in [c.model(), c.model(scatter_seed)] +
+    run([(c, m) for c in cases for m in [c.model()] + [c.model(x) for x in scatter_seeds] +
          [c.model(spec={n: {catalogue[n][0]: catalogue[n][1]}}) for n in names]])
     for c in cases:
         c.out.mkdir(parents=True, exist_ok=True)
-        p0, p1 = c.predict(c.model(), runs), c.predict(c.model(scatter_seed), runs)
-        c.keep = np.isfinite(p0) & np.isfinite(p1)
+        seeds = [c.predict(c.model(x), runs) for x in [seed, *scatter_seeds]]
+        c.keep = np.all(np.isfinite(seeds), axis=0)
         c.used = [o for o, k in zip(c.used, c.keep) if k]
-        c.p0, p1 = p0[c.keep], p1[c.keep]
-        c.scatter = diagnosis.seed_scatter(c.used, c.p0, p1)
-        s_seed = np.array([c.scatter[o.experiment] * abs(p) for o, p in zip(c.used, c.p0)])
+        seeds = [p[c.keep] for p in seeds]
+        c.p0 = seeds[0]
+        c.scatter = diagnosis.seed_scatter(c.used, seeds)
+        s_seed = diagnosis.scatter_sigma(c.used, c.p0, c.scatter)
         c.sigma = np.sqrt(diagnosis.measurement_sigma(c.used, tolerance) ** 2 + 2 * s_seed ** 2)
         c.r0 = diagnosis.residuals(c.used, c.p0)
         c.findings = diagnosis.structure(c.used, c.r0 / c.sigma, {m: x.fineness_modulus for m, x in c.mixes.items()})
@@ -125,10 +126,10 @@ def diagnose_many(cases, preset, seed=1, scatter_seed=3, workers=2, progress=pri
                 new = _round(diagnosis.fit_one(c.used, c.p0, c.sigma, c.signatures[e]).strengths[0])
                 if abs(new - done[0]) > REFINE_TOLERANCE * max(abs(done[0]), 1e-12):
                     c.pending = [new]
-    return [_finish(c, catalogue, runs, scatter_seed, workers, progress, tolerance, time.time() - t0) for c in cases]
+    return [_finish(c, catalogue, runs, scatter_seeds, workers, progress, tolerance, time.time() - t0) for c in cases]
 
 
-def _finish(c, catalogue, runs, scatter_seed, workers, progress, tolerance, seconds):
+def _finish(c, catalogue, runs, scatter_seeds, workers, progress, tolerance, seconds):
     """Ledger, comparison reports, diagnosis.html and diagnosis.json of one case."""
     versions = [("base", c.model(), c.p0)]
     if c.confirmed:
@@ -145,7 +146,7 @@ def _finish(c, catalogue, runs, scatter_seed, workers, progress, tolerance, seco
         reports[label] = str(folder / "report.html")
     r = c.ranking
     summary = {
-        "dataset": str(c.data_dir), "preset": c.preset, "seed": c.seed, "scatter_seed": scatter_seed,
+        "dataset": str(c.data_dir), "preset": c.preset, "seed": c.seed, "scatter_seeds": list(scatter_seeds),
         "observations": len(c.used), "seed_scatter": c.scatter,
         "failing": [_row(o, p, s) for o, p, res, s in zip(c.used, c.p0, c.r0, c.sigma) if abs(res) > s],
         "findings": [f.__dict__ for f in c.findings],

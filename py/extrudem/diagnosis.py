@@ -4,9 +4,10 @@ Conventions (residual = model − measurement, SI):
 
 * **Uncertainty of a residual.** σ² = σ_meas² + 2 σ_seed². σ_meas is the stated uncertainty, or the
   comparison's relative tolerance times the value where none is stated. σ_seed is the scatter of our
-  prediction with the packing seed, estimated per experiment from baseline runs at two seeds (relative
-  scatter s² = mean of ((a − b)/mean)² / 2). It counts twice: the measured specimen is itself one random
-  arrangement of aggregate, independent of the packing we simulate.
+  prediction with the packing seed, estimated from baseline runs at three seeds: the sample variance over
+  the squared mean, pooled over the observations of one run (a slump test, an extrusion). It counts twice:
+  the measured specimen is itself one random arrangement of aggregate, independent of the packing we
+  simulate.
 * **Signature.** How each prediction moves with an effect's strength: runs with the effect on the same
   packing as the baseline, minus the baseline (so the packing scatter cancels), interpolated piecewise
   linearly in the strength through (0, 0) and extended linearly to twice the largest strength run.
@@ -42,15 +43,26 @@ def measurement_sigma(observations, tolerance=0.1):
                      else tolerance * abs(o.value) for o in observations])
 
 
-def seed_scatter(observations, a, b):
-    """{experiment: relative seed scatter} from predictions ``a``, ``b`` at two packing seeds."""
+def group(o):
+    """The run an observation comes from, as a label: experiment, mix and nozzle."""
+    return f"{o.experiment} {o.mix}" + ("" if o.nozzle != o.nozzle else f" D{o.nozzle * 1e3:g}")
+
+
+def seed_scatter(observations, predictions):
+    """{group: relative seed scatter} from predictions at several packing seeds (a list of arrays): per
+    observation the sample variance over the seeds over the squared mean, pooled over each run's observations."""
+    P = np.asarray(predictions, float)
+    mean = np.abs(P.mean(axis=0))
+    rel = np.where(mean > 0, P.var(axis=0, ddof=1) / np.where(mean > 0, mean, 1) ** 2, 0.0)
     out = {}
-    for e in sorted({o.experiment for o in observations}):
-        idx = [i for i, o in enumerate(observations) if o.experiment == e]
-        mean = 0.5 * (np.abs(a[idx]) + np.abs(b[idx]))
-        rel = np.where(mean > 0, (a[idx] - b[idx]) / np.where(mean > 0, mean, 1), 0.0)
-        out[e] = float(math.sqrt(np.mean(rel ** 2) / 2))
+    for g in sorted({group(o) for o in observations}):
+        out[g] = float(math.sqrt(np.mean([r for o, r in zip(observations, rel) if group(o) == g])))
     return out
+
+
+def scatter_sigma(observations, predicted, scatter):
+    """Absolute seed scatter of each prediction, from ``seed_scatter``'s relative values."""
+    return np.array([scatter.get(group(o), 0.0) * abs(p) for o, p in zip(observations, predicted)])
 
 
 class Measured:

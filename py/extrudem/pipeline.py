@@ -63,7 +63,7 @@ def record_version(ledger_path, observations, predict, model, data_dir, toleranc
     beside = Path(ledger_path).parent / "diagnosis.json"
     scatter = json.loads(beside.read_text())["seed_scatter"] if beside.is_file() else None
     if scatter:
-        sigma = np.sqrt(sigma ** 2 + 2 * (np.array([scatter.get(o.experiment, 0.0) for o in used]) * np.abs(p)) ** 2)
+        sigma = np.sqrt(sigma ** 2 + 2 * diagnosis.scatter_sigma(used, p, scatter) ** 2)
     r = diagnosis.residuals(used, p)
     chi2 = float(np.sum((r / sigma) ** 2))
     label = "base" if not model.effects else "+ " + model.effects_text

@@ -1,25 +1,28 @@
-// extrudem effect: thixotropic structural build-up of the paste at rest (one file: class, registration, code).
+// extrudem effect: thixotropic structural build-up of the paste and its breakdown by flow (one file).
 #include <pkg/extrudem/HcssEffect.hpp>
 
 namespace yade {
 
 class HcssThixotropy : public HcssEffect {
 public:
-	int  stateSize() const override { return 1; } // +1: the contact carries the batch's rest; -1: it does not
+	int  stateSize() const override { return 2; } // [0] structural yield stress [Pa]; [1] 1 once initialised
 	void adjustStrength(const HcssKinematics& k, const HcssPhys& phys, HcssStrength& s, Real* state) const override;
 	void postLoad(HcssThixotropy&);
 	// clang-format off
 	YADE_CLASS_BASE_DOC_ATTRS(HcssThixotropy, HcssEffect,
-		"Structural build-up at rest (Roussel, *Cem. Concr. Res.* 36 (2006) 1797): the static yield stress of "
-		"the paste grows linearly with the time the contact has been at rest, "
-		":math:`\\tau_s(t)=\\tau_s+A_{thix}\\,t_{rest}`, so the contact's break-away force is "
-		":math:`(\\tau_s+A_{thix}t_{rest})A`. Here :math:`t_{rest}` is :yref:`HcssPhys.restAge` (the time since "
-		"the contact last slid), plus ``restBefore`` for the contacts that exist when the effect is switched on: "
-		"the batch rested that long before the test began (mixing to lifting the cone, filling to extruding), "
-		"a time no simulation spends. Flow (a sliding step) destroys the structure: the contact loses "
-		"``restBefore`` and its rest time restarts from zero. The flowing (Bingham) force is unchanged.",
+		"Thixotropy after Roussel (*Cem. Concr. Res.* 36 (2006) 1797): the paste's yield stress carries a "
+		"structural part :math:`\\Delta\\tau=\\lambda\\tau_0` that builds up at rest at the rate "
+		":math:`A_{thix}=\\tau_0/T` and is broken down by flow, "
+		":math:`\\mathrm{d}\\Delta\\tau/\\mathrm{d}t=A_{thix}-\\alpha\\,\\Delta\\tau\\,\\dot\\gamma`, with "
+		":math:`\\dot\\gamma=v_s/\\delta` the film's shear rate while the contact slides (0 at rest); each step "
+		"integrates this exactly. :math:`\\Delta\\tau` [Pa] adds to the static and the dynamic yield stress of the "
+		"contact (force :math:`\\Delta\\tau A`). A contact that exists when the effect is switched on starts with "
+		":math:`A_{thix}(t_{before}+t_{rest})`: the batch rested ``restBefore`` before the test (mixing to lifting "
+		"the cone, filling to extruding), plus :yref:`HcssPhys.restAge`; a contact formed later starts at 0. "
+		"Under steady flow the structure tends to :math:`A_{thix}/(\\alpha\\dot\\gamma)`.",
 		((Real, rate, 2.0, Attr::triggerPostLoad, "Structuration rate :math:`A_{thix}` [Pa/s], in [0, 1000] (Roussel: 0.1–0.5 for self-compacting concrete, above 0.5 for thixotropic mixes; printable mixes reach several Pa/s)."))
 		((Real, restBefore, 600.0, Attr::triggerPostLoad, "Rest of the batch before the test [s], in [0, 3600] (default: the ten minutes from mixing to testing)."))
+		((Real, breakdown, 0.005, Attr::triggerPostLoad, "Destruction parameter :math:`\\alpha` [-] per unit shear strain, in [0, 1] (Roussel: 0.005)."))
 	);
 	// clang-format on
 };
@@ -31,15 +34,26 @@ void HcssThixotropy::postLoad(HcssThixotropy&)
 {
 	hcssRequire(rate >= 0 && rate <= 1000, "HcssThixotropy", "rate", rate, "in [0, 1000] [Pa/s]");
 	hcssRequire(restBefore >= 0 && restBefore <= 3600, "HcssThixotropy", "restBefore", restBefore, "in [0, 3600] [s]");
+	hcssRequire(breakdown >= 0 && breakdown <= 1, "HcssThixotropy", "breakdown", breakdown, "in [0, 1]");
 }
 
-void HcssThixotropy::adjustStrength(const HcssKinematics&, const HcssPhys& phys, HcssStrength& s, Real* state) const
+void HcssThixotropy::adjustStrength(const HcssKinematics& k, const HcssPhys& phys, HcssStrength& s, Real* state) const
 {
-	// first call: a contact older than this step existed when the effect was switched on
-	if (state[0] == 0) state[0] = phys.age > 0 ? 1 : -1;
-	else if (phys.sliding) state[0] = -1; // it flowed in the last step: the batch's structure is gone
-	const Real rest = phys.restAge + (state[0] > 0 ? restBefore : 0);
-	s.shearYieldStatic += rate * rest * phys.pasteArea;
+	Real& structure = state[0];
+	if (state[1] == 0) { // first call: a contact older than this step existed when the effect was switched on
+		structure = phys.age > 0 ? rate * (restBefore + phys.restAge) : 0;
+		state[1]  = 1;
+	}
+	const Real shearRate = phys.sliding ? k.shearSpeed / k.filmThickness : 0;
+	const Real decay     = breakdown * shearRate;
+	if (decay > 0) { // exact step of d(structure)/dt = rate - decay * structure
+		const Real steady = rate / decay;
+		structure         = steady + (structure - steady) * math::exp(-decay * k.dt);
+	} else {
+		structure += rate * k.dt;
+	}
+	s.shearYieldStatic += structure * phys.pasteArea;
+	s.shearYieldDynamic += structure * phys.pasteArea;
 }
 
 } // namespace yade
