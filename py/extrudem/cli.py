@@ -67,7 +67,8 @@ def cmd_compare(args):
     try:
         model = study.Model(args.preset, args.seed, effects.parse(",".join(args.effect)))
         pipeline.load(args.data)  # a malformed dataset stops here, before anything is written
-        table, page = pipeline.compare(args.data, model, args.out, workers=args.workers, ledger_path=args.ledger)
+        table, page = pipeline.compare(args.data, model, args.out, workers=args.workers, ledger_path=args.ledger,
+                                       runs=args.runs)
     except (data.DataError, ParameterError) as e:
         print(f"extrudem compare: {e}", file=sys.stderr)
         return 2
@@ -167,6 +168,8 @@ def build_parser():
                    help="switch an effect on (repeatable; NAME.attribute=VALUE for another attribute)")
     s.add_argument("--workers", type=int, default=2, help="simultaneous runs (default: %(default)s, the cores)")
     s.add_argument("--out", default="results/compare", help="report folder (default: %(default)s)")
+    s.add_argument("--runs", default=None, metavar="DIR",
+                   help="folder holding the runs (default: --out), e.g. a diagnosis's, whose runs are then reused")
     s.add_argument("--ledger", default=None, metavar="FILE",
                    help="add this model version and its errors to a ledger CSV (e.g. the one diagnose wrote)")
     s.set_defaults(func=cmd_compare)
