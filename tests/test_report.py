@@ -51,7 +51,8 @@ def test_a_broken_page_is_caught(paper, tmp_path):
 def test_a_rerun_redoes_nothing(paper):
     out, _, _ = paper
     observations = data.load_observations(data.BUNDLED / "observations.csv")
-    outcomes = study.run(observations, study.Model("test"), out, data.BUNDLED, progress=None)
+    model = study.Model("test", inputs=pipeline.inputs_digest(data.BUNDLED))  # as compare names its runs
+    outcomes = study.run(observations, model, out, data.BUNDLED, progress=None)
     assert outcomes and all(o.status == "skipped" for o in outcomes)
 
 

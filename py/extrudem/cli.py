@@ -65,7 +65,9 @@ def cmd_compare(args):
     from . import data, effects, pipeline, study
     from .validate import ParameterError
     try:
-        model = study.Model(args.preset, args.seed, effects.parse(",".join(args.effect)))
+        extra = () if args.extra_nozzles.strip() in ("", "none") else tuple(
+            int(x) for x in args.extra_nozzles.split(","))
+        model = study.Model(args.preset, args.seed, effects.parse(",".join(args.effect)), nozzles=extra)
         pipeline.load(args.data)  # a malformed dataset stops here, before anything is written
         table, page = pipeline.compare(args.data, model, args.out, workers=args.workers, ledger_path=args.ledger,
                                        runs=args.runs)
@@ -168,6 +170,9 @@ def build_parser():
                    help="switch an effect on (repeatable; NAME.attribute=VALUE for another attribute)")
     s.add_argument("--workers", type=int, default=2, help="simultaneous runs (default: %(default)s, the cores)")
     s.add_argument("--out", default="results/compare", help="report folder (default: %(default)s)")
+    s.add_argument("--extra-nozzles", default="15,20,25,30,35", metavar="LIST",
+                   help="outlet diameters [mm] extruded for every mix besides the dataset's own (default: %(default)s, "
+                        "the paper's five; 'none': only the dataset's)")
     s.add_argument("--runs", default=None, metavar="DIR",
                    help="folder holding the runs (default: --out), e.g. a diagnosis's, whose runs are then reused")
     s.add_argument("--ledger", default=None, metavar="FILE",

@@ -3,6 +3,7 @@
 The dataset is read and checked first (a malformed file stops everything before any run or output),
 then the runs (extrudem.study), the comparison (extrudem.compare) and the report (extrudem.report).
 """
+import dataclasses
 import time
 from pathlib import Path
 
@@ -35,6 +36,8 @@ def compare(data_dir, model, out, workers=2, progress=print, tolerance=0.1, runs
     observations, reference, mixes = load(data_dir)
     data_dir = Path(data_dir).resolve()
     runs = out if runs is None else runs
+    if not model.inputs:  # the run folders name the dataset's model inputs, so runs are shared only where valid
+        model = dataclasses.replace(model, inputs=inputs_digest(data_dir))
     t0 = time.time()
     study.run(observations, model, runs, data_dir, workers=workers, progress=progress)
     results = study.load(observations, model, runs)
