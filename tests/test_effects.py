@@ -54,6 +54,16 @@ def test_disabled_effect_changes_nothing(O):
     np.testing.assert_array_equal(t0, t1)
 
 
+def break_away(driver, speed=0.001):
+    """Shear slowly until the contact slips: (the rows of the shear leg, index of the first slip, peak force)."""
+    start = len(driver.rows)
+    driver.speed = speed
+    driver.leg((0.0, 1.0, 0.0), 0.05e-3)
+    shear = driver.rows[start:]
+    first_slip = next(k for k, r in enumerate(shear) if r["sliding"])
+    return shear, first_slip, max(np.linalg.norm(r["shear_force"]) for r in shear[:first_slip])
+
+
 def test_thixotropy_raises_the_break_away_force_with_the_time_at_rest(O):
     rate, hold = 1000.0, 0.2  # [Pa/s], [s]
     m = kin.material(shellKs=2500.0)
@@ -62,12 +72,7 @@ def test_thixotropy_raises_the_break_away_force_with_the_time_at_rest(O):
     driver.leg(MINUS_X, 0.05e-3 + 0.25e-3)
     formed = next(r for r in driver.rows if r["real"])["time"]
     omega.run(int(round(hold / kin.DT)), True)   # at rest
-    start = len(driver.rows)
-    driver.speed = 0.001
-    driver.leg((0.0, 1.0, 0.0), 0.05e-3)
-    shear = driver.rows[start:]
-    first_slip = next(k for k, r in enumerate(shear) if r["sliding"])
-    peak = max(np.linalg.norm(r["shear_force"]) for r in shear[:first_slip])
+    shear, first_slip, peak = break_away(driver)
     rest = shear[first_slip]["time"] - formed
     assert rest > hold
     assert peak == pytest.approx((p.tau_s + rate * rest) * p.area, rel=0.02)
@@ -178,11 +183,6 @@ def test_thixotropy_adds_the_batch_rest_to_contacts_that_exist_when_switched_on(
     driver.leg(MINUS_X, 0.05e-3 + 0.25e-3)   # the contact forms without the effect
     formed = next(r for r in driver.rows if r["real"])["time"]
     omega.engines[2].lawDispatcher.functors[0].effects = [yade.HcssThixotropy(rate=rate, restBefore=before)]
-    start = len(driver.rows)
-    driver.speed = 0.001
-    driver.leg((0.0, 1.0, 0.0), 0.05e-3)
-    shear = driver.rows[start:]
-    first_slip = next(k for k, r in enumerate(shear) if r["sliding"])
-    peak = max(np.linalg.norm(r["shear_force"]) for r in shear[:first_slip])
+    shear, first_slip, peak = break_away(driver)
     rest = before + shear[first_slip]["time"] - formed  # it has not slid since it formed
     assert peak == pytest.approx((p.tau_s + rate * rest) * p.area, rel=0.02)
