@@ -101,6 +101,7 @@ def cmd_diagnose(args):
     try:
         pipeline.load(args.data)  # a malformed dataset stops here, before anything is written
         s = diagnose.diagnose(args.data, args.preset, args.out, seed=args.seed, scatter_seeds=args.scatter_seed or (3, 4),
+                              refine=args.refine,
                               workers=args.workers)
     except (data.DataError, ParameterError) as e:
         print(f"extrudem diagnose: {e}", file=sys.stderr)
@@ -197,6 +198,8 @@ def build_parser():
     s.add_argument("--scatter-seed", type=int, action="append", default=None,
                    help="more packing seeds, for the packing scatter (repeatable; default: 3 and 4)")
     s.add_argument("--workers", type=int, default=2, help="simultaneous runs (default: %(default)s)")
+    s.add_argument("--refine", type=int, default=1,
+                   help="confirmation runs that rejoin the signature and refit (default: %(default)s)")
     s.add_argument("--out", default="results/diagnose", help="report folder (default: %(default)s)")
     s.set_defaults(func=cmd_diagnose)
 
