@@ -134,7 +134,7 @@ def _finish(c, catalogue, runs, scatter_seeds, workers, progress, tolerance, sec
     versions = [("base", c.model(), c.p0)]
     if c.confirmed:
         versions.append(("+ " + " + ".join(c.ranking.claimed), *c.confirmed))
-    errors = [_errors(c.used, p, c.sigma, len(m.effects)) for _, m, p in versions]
+    errors = [diagnosis.errors(c.used, p, c.sigma, len(m.effects)) for _, m, p in versions]
     ledger_path = c.out / "ledger.csv"
     for (label, m, _), err in zip(versions, errors):
         ledger.record(ledger_path, label, m.effects_text, c.preset, c.seed, len(c.used), err["chi2"],
@@ -159,14 +159,6 @@ def _finish(c, catalogue, runs, scatter_seeds, workers, progress, tolerance, sec
     _page(c.out, summary, ledger_path)
     write_json(c.out / "diagnosis.json", summary)
     return summary
-
-
-def _errors(used, predicted, sigma, k):
-    r = diagnosis.residuals(used, predicted)
-    rel = np.abs(r) / np.abs([o.value for o in used])
-    c = float(np.sum((r / sigma) ** 2))
-    return {"chi2": c, "reduced_chi2": c / max(len(used) - k, 1), "mean_relative_error": float(np.mean(rel)),
-            "failing": int(np.sum(np.abs(r) > sigma))}
 
 
 def _row(o, p, s):

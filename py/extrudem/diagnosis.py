@@ -91,6 +91,15 @@ def chi2(observations, predicted, sigma):
     return float(np.sum((residuals(observations, predicted) / sigma) ** 2))
 
 
+def errors(observations, predicted, sigma, k):
+    """A model version's errors: χ², reduced χ² (k fitted parameters), mean relative error, failing count."""
+    r = residuals(observations, predicted)
+    c = float(np.sum((r / sigma) ** 2))
+    return {"chi2": c, "reduced_chi2": c / max(len(r) - k, 1),
+            "mean_relative_error": float(np.mean(np.abs(r) / np.abs([o.value for o in observations]))),
+            "failing": int(np.sum(np.abs(r) > sigma))}
+
+
 @dataclass
 class Signature:
     """Predictions' response to one effect: strengths run (besides 0) and prediction minus baseline."""

@@ -67,10 +67,8 @@ def record_version(ledger_path, observations, predict, model, data_dir, toleranc
     scatter = json.loads(beside.read_text())["seed_scatter"] if beside.is_file() else None
     if scatter:
         sigma = np.sqrt(sigma ** 2 + 2 * diagnosis.scatter_sigma(used, p, scatter) ** 2)
-    r = diagnosis.residuals(used, p)
-    chi2 = float(np.sum((r / sigma) ** 2))
+    err = diagnosis.errors(used, p, sigma, len(model.effects))
     label = "base" if not model.effects else "+ " + model.effects_text
-    ledger.record(ledger_path, label, model.effects_text, model.preset, model.seed, len(used), chi2,
-                  chi2 / max(len(used) - len(model.effects), 1), float(np.mean(np.abs(r) / np.abs([o.value for o in used]))),
-                  int(np.sum(np.abs(r) > sigma)), data_dir,
+    ledger.record(ledger_path, label, model.effects_text, model.preset, model.seed, len(used), err["chi2"],
+                  err["reduced_chi2"], err["mean_relative_error"], err["failing"], data_dir,
                   sigma="measurement and packing scatter" if scatter else "measurement only")
