@@ -87,6 +87,14 @@ def test_two_hidden_effects_are_both_claimed():
     assert set(r.claimed) == {"a-bulk", "d-mix"}, r.verdict
 
 
+def test_a_second_effect_too_weak_to_separate_is_named_as_such():
+    obs, base, sigma, sigs = problem({"a-bulk": 0.8, "d-mix": 0.05}, 3, [1.0, 2.0])
+    r = diagnosis.rank(obs, base, sigma, sigs)
+    assert r.claimed == ("a-bulk",), r.verdict
+    assert r.unseparated in {"b-early", "c-walls", "d-mix"}
+    assert f"A second effect cannot be separated on these data: the best addition, {r.unseparated}" in r.verdict
+
+
 def test_candidates_with_the_same_signature_are_reported_as_indistinguishable():
     obs, base, sigma, sigs = problem({"b-early": 1.0}, 5, [1.0, 2.0])
     twin = diagnosis.Signature("b-twin", sigs[1].strengths, sigs[1].deltas * 1.0000001)

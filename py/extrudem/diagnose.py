@@ -5,7 +5,9 @@ Runs, all under ``<runs>/runs`` (``runs`` defaults to ``out``) and shared by eve
 the same ``runs`` folder:
 
 1. the baseline at the packing seed, and at two more seeds for the packing scatter;
-2. one signature run per catalogue effect, at its class's default strength, on the baseline's packing;
+2. two signature runs per catalogue effect on the baseline's packing, at half its class's default strength
+   and at the default; the fit spans up to twice the default (or the upper end of the range its docstring
+   states, if lower), linearly extended past the default;
 3. confirmation: the claimed effect(s) at the fitted strength(s), on the same packing. For one effect
    the confirmed run joins its signature and the fit is redone, up to ``refine`` times, until the
    strength moves by less than 5 %.
@@ -19,6 +21,7 @@ import re
 import shutil
 import tempfile
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -29,15 +32,29 @@ from .results import write_json
 REFINE_TOLERANCE = 0.05
 
 
+@dataclass
+class Probe:
+    """How an effect is probed: its strength attribute, the strengths of its signature runs, and the largest
+    strength fitted. Responses are far from linear at `test` (rolling resistance and thixotropy saturate;
+    Herschel-Bulkley moves the M3 slump by 0 % at n-1 = 0.3 and by -42 % at 0.53-1.0), so two runs map the
+    range below the default, where the class docs put the plausible strengths."""
+    attribute: str
+    strengths: tuple
+    limit: float
+
+    def spec(self, name, value):
+        return {name: {self.attribute: value}}
+
+
 def probes():
-    """{effect: (strength attribute, the class's default strength, largest strength to fit)}: the fit goes to
-    twice the default, or to the upper end of the range the attribute's docstring states ("in [a, b]")."""
+    """{effect: Probe}: runs at half the class's default strength and at the default; the fit up to twice the
+    default, or to the upper end of the range the attribute's docstring states ("in [a, b]") when lower."""
     import yade
     out = {}
     for name, (cls, attr, doc) in effects.catalogue().items():
         default = float(getattr(getattr(yade, cls)(), attr))
         stated = re.search(r"in \[\s*([-+0-9.e]+)\s*,\s*([-+0-9.e]+)\s*\]", doc)
-        out[name] = (attr, default, min(2 * default, float(stated.group(2))) if stated else 2 * default)
+        out[name] = Probe(attr, (default / 2, default), min(2 * default, float(stated.group(2))) if stated else 2 * default)
     return out
 
 
@@ -87,8 +104,9 @@ def diagnose_many(cases, preset, seed=1, scatter_seeds=(3, 4), workers=2, progre
     def run(pairs):  # [(case, model)] in one batch
         study.run_sets([(c.observations, m, c.data_dir) for c, m in pairs], runs, workers, progress)
 
+    probed = [(n, x) for n in names for x in catalogue[n].strengths]
     run([(c, m) for c in cases for m in [c.model()] + [c.model(x) for x in scatter_seeds] +
-         [c.model(spec={n: {catalogue[n][0]: catalogue[n][1]}}) for n in names]])
+         [c.model(spec=catalogue[n].spec(n, x)) for n, x in probed]])
     for c in cases:
         c.out.mkdir(parents=True, exist_ok=True)
         seeds = [c.predict(c.model(x), runs) for x in [seed, *scatter_seeds]]
@@ -101,8 +119,9 @@ def diagnose_many(cases, preset, seed=1, scatter_seeds=(3, 4), workers=2, progre
         c.sigma = np.sqrt(diagnosis.measurement_sigma(c.used, tolerance) ** 2 + 2 * s_seed ** 2)
         c.r0 = diagnosis.residuals(c.used, c.p0)
         c.findings = diagnosis.structure(c.used, c.r0 / c.sigma, {m: x.fineness_modulus for m, x in c.mixes.items()})
-        c.signatures = {n: diagnosis.Signature(n, [catalogue[n][1]], [c.predict(c.model(spec={n: {
-            catalogue[n][0]: catalogue[n][1]}}), runs) - c.p0], catalogue[n][2]) for n in names}
+        c.signatures = {n: diagnosis.Signature(n, list(catalogue[n].strengths), [
+            c.predict(c.model(spec=catalogue[n].spec(n, x)), runs) - c.p0 for x in catalogue[n].strengths],
+            catalogue[n].limit) for n in names}
         c.ranking = diagnosis.rank(c.used, c.p0, c.sigma, list(c.signatures.values()))
         if c.ranking.claimed:
             c.pending = [_round(x) for x in c.ranking.strengths]
@@ -112,7 +131,7 @@ def diagnose_many(cases, preset, seed=1, scatter_seeds=(3, 4), workers=2, progre
         todo = [c for c in cases if c.pending]
         if not todo:
             break
-        specs = {id(c): {e: {catalogue[e][0]: x} for e, x in zip(c.ranking.claimed, c.pending)} for c in todo}
+        specs = {id(c): {e: {catalogue[e].attribute: x} for e, x in zip(c.ranking.claimed, c.pending)} for c in todo}
         run([(c, c.model(spec=specs[id(c)])) for c in todo])
         for c in todo:
             model = c.model(spec=specs[id(c)])
@@ -152,7 +171,8 @@ def _finish(c, catalogue, runs, scatter_seeds, workers, progress, tolerance, sec
         "findings": [f.__dict__ for f in c.findings],
         "candidates": [_fit_row(f) for f in r.singles], "pairs": [_fit_row(f) for f in r.pairs],
         "claimed": list(r.claimed), "strengths": c.history[-1]["strengths"] if c.history else [],
-        "strength_attributes": [catalogue[e][0] for e in r.claimed], "indistinct": r.indistinct,
+        "strength_attributes": [catalogue[e].attribute for e in r.claimed], "indistinct": r.indistinct,
+        "unseparated": r.unseparated,
         "verdict": r.verdict, "confirmations": c.history,
         "versions": [{"version": label, "effects": m.effects_text, **err} for (label, m, _), err in zip(versions, errors)],
         "reports": reports, "seconds": round(seconds, 1)}

@@ -203,6 +203,7 @@ class Ranking:
     claimed: tuple = ()                # effect names claimed (0, 1 or 2)
     strengths: tuple = ()
     indistinct: list = field(default_factory=list)  # names that cannot be told apart from the claimed one(s)
+    unseparated: str = ""              # one effect claimed: the best second effect, not significant on top of it
     verdict: str = ""
 
 
@@ -234,6 +235,13 @@ def rank(observations, baseline, sigma, signatures, alpha=ALPHA):
     if pairs:
         pair = pairs[0]
         p2 = pair.p_value(best.chi2, 1)
+        with_best = [f for f in pairs if best.effects[0] in f.effects]
+        if with_best and not (p2 < alpha / max(K - 1, 1) and pair.bic < best.bic):
+            second = with_best[0]
+            out.unseparated = next(e for e in second.effects if e != best.effects[0])
+            out.verdict += (f" A second effect cannot be separated on these data: the best addition, "
+                            f"{out.unseparated}, lowers χ² only to {second.chi2:.1f} (p = {second.p_value(best.chi2, 1):.2g}, "
+                            f"needed < {alpha / max(K - 1, 1):.2g}).")
         if p2 < alpha / max(K - 1, 1) and pair.bic < best.bic:
             out.claimed, out.strengths = pair.effects, pair.strengths
             rivals = [f for f in pairs[1:] if f.bic - pair.bic < BIC_SEPARATION]

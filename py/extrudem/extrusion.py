@@ -7,7 +7,9 @@ moves down at a set speed (paper: 15 mm/s in simulation, 20 mm/s in the experime
 10 mm below the outlet moves along +x (paper: 20 mm/s in simulation, 5 mm/s in the experiment).
 
 Outputs every 0.1 s (the load cell's sampling): the force on the piston [N], the extruded mass [kg]
-(particles below the outlet). Clogging verdict, stated criterion: over the last ``window`` of the
+(particles below the outlet). The force at t is the load cell's reading: the mean of LOAD_CELL_READS
+readings spread evenly over the 0.1 s before t. The DEM force on the piston jumps with every contact
+made or lost, so a single step's value is a poor reading (a real load cell's output is filtered too). Clogging verdict, stated criterion: over the last ``window`` of the
 run the outflow is below ``flow_fraction`` of the flow the piston displaces (bulk density x barrel
 area x piston speed) while the piston force grows.
 """
@@ -25,6 +27,7 @@ BARREL_DIAMETER = 0.050   # [m], Sec. 2.4
 NOZZLES_MM = (15, 20, 25, 30, 35)
 CONVEYOR_GAP = 0.010      # [m] below the outlet
 SAMPLE_PERIOD = 0.1       # [s], the load cell's interval
+LOAD_CELL_READS = 10      # readings averaged into one sample
 
 PRESETS = {
     "test": dict(scale=1.0, d_cut_mm=2.36, barrel_height=0.030, duration=1.2, tolerance=2e-2, fill_time=0.5),
@@ -95,16 +98,19 @@ def run(omega, handle, watchdog=None, effects=None):
     piston.state.vel = (0, 0, -s["piston_speed"])
     conveyor.state.vel = (s["conveyor_speed"], 0, 0)
     t0, wall0 = omega.time, time.time()
-    steps_per_sample = max(1, int(round(SAMPLE_PERIOD / omega.dt)))
+    steps_per_read = max(1, int(round(SAMPLE_PERIOD / LOAD_CELL_READS / omega.dt)))
     handle.samples = []
     inertial = 0.0
     while omega.time - t0 < s["duration"] - 1e-12:
-        omega.run(steps_per_sample, True)
+        reads = []
+        for _ in range(LOAD_CELL_READS):
+            omega.run(steps_per_read, True)
+            reads.append(omega.forces.f(handle.piston_id)[2])
         inertial = max(inertial, scene.inertial_number(omega, c.ids, handle.region.z_top))
         watchdog.check(omega, f"(piston force {omega.forces.f(handle.piston_id)[2]:.3g} N)")
         pos = np.array([omega.bodies[i].state.pos for i in c.ids])
         mass = np.array([omega.bodies[i].state.mass for i in c.ids])
-        handle.samples.append((omega.time - t0, float(omega.forces.f(handle.piston_id)[2]),
+        handle.samples.append((omega.time - t0, float(np.mean(reads)),
                                float(mass[pos[:, 2] < 0].sum())))
     t, force, extruded = map(np.array, zip(*handle.samples))
     verdict = clogging(t, force, extruded, c.mix.density, s["piston_speed"])

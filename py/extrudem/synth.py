@@ -25,11 +25,12 @@ from . import data, study
 from .results import write_atomic
 from .validate import require
 
-# The test design per preset: slump tests, extrusions (mix, nozzle mm) sampled at times [s]. At `test` M1 is
-# left out: its ~500-particle slump sits at the collapse threshold (seeds 1 and 2: 129 and 14 mm), and its
-# extrusions cost twice those of M3 (46 s against 18 s through 30 and 25 mm).
+# The test design per preset: slump tests, extrusions (mix, nozzle mm) sampled at times [s]. At `test` the
+# ~400-500-particle slumps of M1 and M2 sit at the collapse threshold and fall either way: M2 on seed 1
+# gave 139 mm with rolling resistance 0.1 and 6 mm with 0.1001 (M1, seeds 1 and 2: 129 and 14 mm), so they
+# carry no information on an effect; M1's extrusions also cost twice those of M3 (46 s against 18 s).
 DESIGN = {
-    "test": dict(slumps=("M2", "M3"), extrusions=(("M2", 30), ("M3", 25)), times=(0.4, 0.8, 1.2)),
+    "test": dict(slumps=("M3",), extrusions=(("M2", 30), ("M3", 25)), times=(0.4, 0.8, 1.2)),
     "quick": dict(slumps=("M2", "M3"), extrusions=(("M2", 30), ("M3", 25)), times=(0.5, 1.0, 1.5, 2.0)),
     "paper": dict(slumps=("M1", "M2", "M3"), extrusions=(("M1", 20), ("M2", 25), ("M3", 30)),
                   times=(3.0, 6.0, 9.0, 12.0, 15.0)),
