@@ -2,9 +2,9 @@
 #
 #   bin/yade-extrudem -n -x scenarios/extrude.py --mix M1 --nozzle 20 --preset quick --out results/extrude-M1-D20
 #   bin/yade-extrudem-batch nozzles.table scenarios/extrude.py   (columns: mix nozzle preset seed out vtk
-#   piston_speed conveyor_speed data comp_factor effects; strings quoted: 'M1')
+#   piston_speed conveyor_speed data comp_factor effects packings; strings quoted: 'M1')
 #
-# --data, --comp-factor, --effects: as in slump.py.
+# --data, --comp-factor, --effects, --packings: as in slump.py.
 # Writes OUT/extrusion.json (clogging verdict and its numbers, run data) and OUT/force.csv
 # (time [s], piston force [N], extruded mass [kg], every 0.1 s).
 import sys
@@ -18,9 +18,9 @@ args = scenario_io.arguments("extrude.py", dict(mix="M1", nozzle=20, preset="tes
 if scenario_io.finished(args.out, "extrusion.json"):
     print(f"extrude: {args.out}/extrusion.json exists; nothing to do")
     sys.exit(0)
-handle = extrusion.build(O, args.mix, args.nozzle, args.preset, piston_speed=args.piston_speed,
-                         conveyor_speed=args.conveyor_speed, seed=args.seed, data_dir=args.data_dir,
-                         comp_factor=args.comp_factor)
+handle = scenario_io.packed(O, "extrude", args, lambda: extrusion.build(
+    O, args.mix, args.nozzle, args.preset, piston_speed=args.piston_speed, conveyor_speed=args.conveyor_speed,
+    seed=args.seed, data_dir=args.data_dir, comp_factor=args.comp_factor))
 if args.vtk:
     scenario_io.add_vtk(O, args.out, "extrude")
 result = extrusion.run(O, handle, effects=args.effect_spec)

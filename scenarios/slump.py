@@ -2,10 +2,11 @@
 #
 #   bin/yade-extrudem -n -x scenarios/slump.py --mix M1 --preset quick --out results/slump-M1
 #   bin/yade-extrudem-batch slump.table scenarios/slump.py     (columns: mix preset seed out vtk
-#   data comp_factor effects; strings quoted, as YADE tables hold Python expressions: 'M1')
+#   data comp_factor effects packings; strings quoted, as YADE tables hold Python expressions: 'M1')
 #
 # --data DIR: a dataset's mixes (default: the paper's); --comp-factor: F_max,comp as a multiple of the
-# von Mises starting value (the calibration's result); --effects "wall-slip=20,...": effects on.
+# von Mises starting value (the calibration's result); --effects "wall-slip=20,...": effects on;
+# --packings DIR: reuse the packing made with the same arguments (effects aside) from DIR, or save it there.
 # Writes OUT/slump.json (slump, slump flow [m], mass, porosity, run data) and
 # OUT/contact_forces.csv (height [m], normal force [N] of every contact before the lift).
 import sys
@@ -18,7 +19,8 @@ args = scenario_io.arguments("slump.py", dict(mix="M1", preset="test", seed=1, o
 if scenario_io.finished(args.out, "slump.json"):
     print(f"slump: {args.out}/slump.json exists; nothing to do")
     sys.exit(0)
-handle = slump.build(O, args.mix, args.preset, seed=args.seed, data_dir=args.data_dir, comp_factor=args.comp_factor)
+handle = scenario_io.packed(O, "slump", args, lambda: slump.build(O, args.mix, args.preset, seed=args.seed,
+                                                                 data_dir=args.data_dir, comp_factor=args.comp_factor))
 if args.vtk:
     scenario_io.add_vtk(O, args.out, "slump")
 result = slump.run(O, handle, effects=args.effect_spec)

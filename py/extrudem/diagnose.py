@@ -5,9 +5,8 @@ Runs, all under ``<runs>/runs`` (``runs`` defaults to ``out``) and shared by eve
 the same ``runs`` folder:
 
 1. the baseline at the packing seed, and at two more seeds for the packing scatter;
-2. two signature runs per catalogue effect on the baseline's packing, at half its class's default strength
-   and at the default; the fit spans up to twice the default (or the upper end of the range its docstring
-   states, if lower), linearly extended past the default;
+2. two signature runs per catalogue effect on the baseline's packing, at its class's default strength and at
+   twice it (or the upper end of the range its docstring states, if lower); the fit spans up to the larger;
 3. confirmation: the claimed effect(s) at the fitted strength(s), on the same packing. For one effect
    the confirmed run joins its signature and the fit is redone, up to ``refine`` times, until the
    strength moves by less than 5 %.
@@ -36,8 +35,9 @@ REFINE_TOLERANCE = 0.05
 class Probe:
     """How an effect is probed: its strength attribute, the strengths of its signature runs, and the largest
     strength fitted. Responses are far from linear at `test` (rolling resistance and thixotropy saturate;
-    Herschel-Bulkley moves the M3 slump by 0 % at n-1 = 0.3 and by -42 % at 0.53-1.0), so two runs map the
-    range below the default, where the class docs put the plausible strengths."""
+    Herschel-Bulkley moves the M3 slump by 0 % at n-1 = 0.3 and by -42 % at 0.45-1.0), so two runs bracket
+    the range fitted and the signature is interpolated there, not extrapolated (measured: wall-slip 400 Pa
+    fitted at 411 Pa from runs at 250 and 500 Pa, at 295 Pa from runs at 125 and 250 Pa)."""
     attribute: str
     strengths: tuple
     limit: float
@@ -47,14 +47,15 @@ class Probe:
 
 
 def probes():
-    """{effect: Probe}: runs at half the class's default strength and at the default; the fit up to twice the
-    default, or to the upper end of the range the attribute's docstring states ("in [a, b]") when lower."""
+    """{effect: Probe}: runs at the class's default strength and at twice it, or at the upper end of the range
+    the attribute's docstring states ("in [a, b]") when that is lower; the fit up to the larger."""
     import yade
     out = {}
     for name, (cls, attr, doc) in effects.catalogue().items():
         default = float(getattr(getattr(yade, cls)(), attr))
         stated = re.search(r"in \[\s*([-+0-9.e]+)\s*,\s*([-+0-9.e]+)\s*\]", doc)
-        out[name] = Probe(attr, (default / 2, default), min(2 * default, float(stated.group(2))) if stated else 2 * default)
+        upper = min(2 * default, float(stated.group(2))) if stated else 2 * default
+        out[name] = Probe(attr, (default, upper) if upper > default else (default,), max(upper, default))
     return out
 
 

@@ -1,12 +1,17 @@
-"""Output helpers of the scenario scripts: resumable results, CSV, VTK for ParaView."""
+"""Helpers of the scenario scripts: parameters, resumable results, CSV, VTK for ParaView, the packing cache."""
 import csv
+import hashlib
 import io
+import os
+import pickle
 from pathlib import Path
 
 from .results import write_atomic
 
 
-COMMON = dict(data="", comp_factor=1.0, effects="")  # dataset folder ('' = bundled), F_max,comp factor, effects
+# dataset folder ('' = bundled), F_max,comp factor, effects, packing cache folder ('' = none)
+COMMON = dict(data="", comp_factor=1.0, effects="", packings="")
+NOT_PACKING = ("out", "vtk", "effects", "packings", "data")  # arguments that do not change a packing
 
 
 def arguments(prog, defaults, argv):
@@ -48,3 +53,54 @@ def add_vtk(omega, folder, name, every=2000):
     Path(folder, "vtk").mkdir(parents=True, exist_ok=True)
     omega.engines = omega.engines + [yade.VTKRecorder(fileName=f"{folder}/vtk/{name}-", iterPeriod=every,
                                                       recorders=["spheres", "facets", "intr"])]
+
+
+def _code_digest():
+    """What a packing is made by: our Python sources and the plugin library."""
+    from . import runtime
+    h = hashlib.sha256()
+    for f in sorted((runtime.ROOT / "py" / "extrudem").glob("*.py")):
+        h.update(f.read_bytes())
+    lib = Path(os.environ.get("EXTRUDEM_YADE_LIBDIR", "")) / "extrudem" / "libextrudem.so"
+    if lib.is_file():
+        st = lib.stat()
+        h.update(f"{st.st_size} {st.st_mtime_ns}".encode())
+    return h.hexdigest()[:12]
+
+
+def packing_key(script, args):
+    """File stem of a packing in the cache: the script, every argument that shapes the scene before the run
+    (not the effects: they are switched on after packing), the dataset's model inputs and the code."""
+    from .pipeline import inputs_digest
+    from .data import BUNDLED
+    shaping = sorted((k, str(v)) for k, v in vars(args).items()
+                     if k not in NOT_PACKING and k not in ("data_dir", "effect_spec"))
+    inputs = inputs_digest(args.data_dir or BUNDLED)
+    text = repr((script, shaping, inputs, _code_digest()))
+    return f"{script}-{hashlib.sha256(text.encode()).hexdigest()[:16]}"
+
+
+def packed(omega, script, args, build):
+    """The scene and handle ``build()`` makes, taken from the packing cache ``args.packings`` when it holds
+    them (YADE's O.save / O.load, the handle pickled beside). Runs that differ only in their effects then
+    start from one packing and skip the settling. Every run, the first included, continues from the file,
+    so all start identically; files are written atomically (a crash leaves none half-written)."""
+    if not args.packings:
+        return build()
+    folder = Path(args.packings)
+    folder.mkdir(parents=True, exist_ok=True)
+    stem = folder / packing_key(script, args)
+    scene, meta = stem.with_suffix(".yade.gz"), stem.with_suffix(".handle")
+    if not (scene.is_file() and meta.is_file()):
+        handle = build()
+        tmp = stem.with_name(f".{stem.name}.{os.getpid()}")
+        omega.save(str(tmp) + ".yade.gz")
+        os.replace(str(tmp) + ".yade.gz", scene)
+        write_atomic(meta, pickle.dumps(handle))
+        print(f"packing: saved {scene}")
+    else:
+        print(f"packing: loaded {scene}")
+    omega.load(str(scene))
+    handle = pickle.loads(meta.read_bytes())
+    handle.concrete.material = omega.materials[handle.concrete.material.id]
+    return handle

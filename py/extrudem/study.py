@@ -94,7 +94,7 @@ def test_jobs(observations, model, out, data_dir):
     """The slump and extrusion runs; the calibrations must be finished."""
     slumps, nozzles = needed(observations, model.nozzles)
     root = model.folder(out) / model.tag
-    extra = ["--effects", model.effects_text] if model.effects else []
+    extra = (["--effects", model.effects_text] if model.effects else []) + ["--packings", model.folder(out) / "packings"]
     jobs = []
     for mix in slumps:
         folder = root / f"slump-{mix}"

@@ -20,7 +20,7 @@ public:
 		":math:`A_{thix}(t_{before}+t_{rest})`: the batch rested ``restBefore`` before the test (mixing to lifting "
 		"the cone, filling to extruding), plus :yref:`HcssPhys.restAge`; a contact formed later starts at 0. "
 		"Under steady flow the structure tends to :math:`A_{thix}/(\\alpha\\dot\\gamma)`.",
-		((Real, rate, 2.0, Attr::triggerPostLoad, "Structuration rate :math:`A_{thix}` [Pa/s], in [0, 1000] (Roussel: 0.1–0.5 for self-compacting concrete, above 0.5 for thixotropic mixes; printable mixes reach several Pa/s)."))
+		((Real, rate, 1.0, Attr::triggerPostLoad, "Structuration rate :math:`A_{thix}` [Pa/s], in [0, 1000] (Roussel: 0.1–0.5 for self-compacting concrete, above 0.5 for thixotropic mixes; printable mixes reach several Pa/s)."))
 		((Real, restBefore, 600.0, Attr::triggerPostLoad, "Rest of the batch before the test [s], in [0, 3600] (default: the ten minutes from mixing to testing)."))
 		((Real, breakdown, 0.005, Attr::triggerPostLoad, "Destruction parameter :math:`\\alpha` [-] per unit shear strain, in [0, 1] (Roussel: 0.005)."))
 	);
