@@ -139,6 +139,7 @@ class Fit:
     n: int
     baseline_chi2: float
     candidates: int = 1      # how many were tried (for the Bonferroni level)
+    interval: tuple = ()     # one effect: the strengths with χ² within 1 of the best (a 68 % interval)
 
     @property
     def k(self):
@@ -177,7 +178,22 @@ def fit_one(observations, baseline, sigma, signature, candidates=1):
     lo, hi = grid[max(k - 1, 0)], grid[min(k + 1, len(grid) - 1)]
     best = optimize.minimize_scalar(cost, bounds=(lo, hi), method="bounded", options={"xatol": 1e-6 * signature.limit})
     s, c = (best.x, best.fun) if best.fun < values[k] else (grid[k], values[k])
-    return Fit((signature.effect,), (float(s),), float(c), n, cost(0.0), candidates)
+    return Fit((signature.effect,), (float(s),), float(c), n, cost(0.0), candidates,
+               _interval(cost, grid, np.asarray(values), float(s), float(c) + 1.0))
+
+
+def _interval(cost, grid, values, s, level):
+    """The connected range of strengths around ``s`` with cost <= ``level``, its ends found by root-finding
+    between grid points; an end at 0 or at the fit's limit means the data do not bound it there."""
+    def edge(step):
+        i = int(np.searchsorted(grid, s)) - (1 if step < 0 else 0)
+        inside = s
+        while 0 <= i < len(grid) and values[i] <= level:
+            inside, i = grid[i], i + step
+        if not 0 <= i < len(grid):
+            return float(grid[0] if step < 0 else grid[-1])
+        return float(optimize.brentq(lambda x: cost(x) - level, min(inside, grid[i]), max(inside, grid[i])))
+    return edge(-1), edge(+1)
 
 
 def fit_pair(observations, baseline, sigma, sig_a, sig_b, candidates=1):
@@ -207,6 +223,15 @@ class Ranking:
     verdict: str = ""
 
 
+def interval_text(interval, limit):
+    """A fitted strength's 68 % interval in words; an end at 0 or at the fitted range's limit is unbounded."""
+    lo, hi = interval
+    low = "0" if lo <= 0 else f"{lo:.3g}"
+    if hi >= limit * (1 - 1e-9):
+        return f"68 % interval {low} to at least {limit:.3g}, the end of the range fitted: not bounded above"
+    return f"68 % interval {low} to {hi:.3g}"
+
+
 def rank(observations, baseline, sigma, signatures, alpha=ALPHA):
     """Fit every candidate and every pair, decide what to claim, in plain words."""
     K = len(signatures)
@@ -227,7 +252,9 @@ def rank(observations, baseline, sigma, signatures, alpha=ALPHA):
         return out
     out.claimed, out.strengths = best.effects, best.strengths
     out.indistinct = [f.effects[0] for f in significant[1:] if f.bic - best.bic < BIC_SEPARATION]
-    out.verdict = (f"{best.effects[0]} at {best.strengths[0]:.3g} explains the residuals best: χ² {base_chi2:.1f} → "
+    limit = next(s.limit for s in signatures if s.effect == best.effects[0])
+    out.verdict = (f"{best.effects[0]} at {best.strengths[0]:.3g} ({interval_text(best.interval, limit)}) "
+                   f"explains the residuals best: χ² {base_chi2:.1f} → "
                    f"{best.chi2:.1f} for N = {n} (p = {best.p_value():.2g}).")
     if out.indistinct:
         out.verdict += (" It cannot be told apart on these data from " + ", ".join(out.indistinct)
