@@ -42,3 +42,18 @@ def test_missing_predictions_are_left_out_of_the_summary(tmp_path):
     t = compare.compare(o, lambda ob: 0.0 if ob.experiment == "clogging" else None)
     assert t.iloc[1].residual == -1.0
     assert compare.summary(t).observations.sum() == 1
+
+
+def test_a_slump_at_a_time_is_read_from_the_run_history():
+    from extrudem import study
+    from extrudem.data import Observation
+    run = {"slump_m": 0.15, "slump_flow_m": 0.30,
+           "history": {"time_s": [0.0, 0.5, 1.0], "slump_m": [0.0, 0.04, 0.06], "slump_flow_m": [0.2, 0.21, 0.22]}}
+    predict = study.predictor(study.Results({"M3": run}, {}, {}))
+    at = lambda e, t: predict(Observation(e, "M3", math.nan, t, 0.1, math.nan, "", "", ""))
+    assert at("slump", math.nan) == (0.15, "")
+    assert at("slump", 0.75)[0] == pytest.approx(0.05)
+    assert at("slump_flow", 0.25)[0] == pytest.approx(0.205)
+    assert at("slump", 2.0)[0] is None
+    old = study.predictor(study.Results({"M3": {"slump_m": 0.15}}, {}, {}))
+    assert old(Observation("slump", "M3", math.nan, 0.5, 0.1, math.nan, "", "", ""))[0] is None

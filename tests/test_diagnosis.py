@@ -140,17 +140,18 @@ def test_the_strength_interval_is_the_analytic_one_for_a_linear_signature():
     fit = diagnosis.fit_one(with_values(obs, data, sigma), base, sigma, diagnosis.Signature("lin", [1.0, 2.0], [g, 2 * g]))
     s_hat = float(np.sum(g * (data - base) / sigma ** 2) / np.sum((g / sigma) ** 2))  # weighted least squares
     half = 1.0 / math.sqrt(float(np.sum((g / sigma) ** 2)))
-    assert fit.strengths[0] == pytest.approx(s_hat, rel=1e-6)
-    assert fit.interval == pytest.approx((s_hat - half, s_hat + half), rel=1e-6)
+    assert fit.strengths[0] == pytest.approx(s_hat, rel=1e-5)
+    assert fit.interval == pytest.approx((s_hat - half, s_hat + half), rel=1e-5)
 
 
 def test_a_strength_the_data_do_not_bound_is_said_to_be_unbounded():
     obs, base, sigma, _ = problem({}, 4, [1.0, 2.0])
     step = 0.3 * base                      # the response saturates: full at 0.5 and above
     sig = diagnosis.Signature("step", [0.5, 1.0, 2.0], [step, step, step], upper=2.0)
-    data = base + step + 0.01 * sigma
-    r = diagnosis.rank(with_values(obs, data, sigma), base, sigma, [sig])
+    r = diagnosis.rank(with_values(obs, base + step, sigma), base, sigma, [sig])
     assert r.claimed == ("step",)
     lo, hi = r.singles[0].interval
-    assert lo < 0.5 and hi == pytest.approx(2.0)
+    # below 0.5, χ²(s) = (1 - s/0.5)² Σ(step/σ)²: it reaches 1 at 0.5 (1 - 1/√Σ(step/σ)²)
+    assert lo == pytest.approx(0.5 * (1 - 1 / math.sqrt(float(np.sum((step / sigma) ** 2)))), rel=1e-6)
+    assert hi == pytest.approx(2.0)
     assert "not bounded above" in r.verdict

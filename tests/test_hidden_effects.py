@@ -8,11 +8,9 @@ packing scatter the diagnosis estimates (seeds 3 and 4). The null dataset is mad
 the packing scatter alone must not make the diagnosis claim an effect. The hidden strengths lie between the two
 strengths the diagnosis probes (the class default and twice it, or the top of the stated range).
 
-Herschel-Bulkley is found (ranked first, the error falls to the noise) but its strength is not asserted: at
-`test` its one signature is a switch of the M3 slump between two states (164 mm, or about 96 mm for every n-1
-from 0.45 to 1.0 except 0.589; the forces move by 1-2 %), so the data tell that it acts, not how strongly
-(measured 2026-12-13: 0.8 hidden, 0.531 fitted). A rate effect needs observations at several shear rates,
-i.e. piston speeds, which the dataset format does not hold yet (issue 6 stays open on this point).
+Herschel-Bulkley's one signature in the final slump is a switch between two states (164 mm, or ~96 mm for
+n-1 from 0.45 to 1.0); the slump and slump flow 0.5-1.5 s into the lift (in the design since 2026-12-13) follow
+it smoothly, and with them it was fitted at 0.826 for 0.8 hidden, 68 % interval 0.49 to the range's end (1.0).
 """
 import json
 
@@ -59,22 +57,14 @@ def test_the_dataset_does_not_reveal_the_hidden_effect(campaign):
     assert c["key"]["effects"] == {"wall-slip": {"yieldStress": HIDDEN["wall-slip"]}}
 
 
-def found_and_error_falls(d, name):
+@pytest.mark.parametrize("name", sorted(HIDDEN))
+def test_a_hidden_effect_is_found_at_its_strength_and_the_error_falls_to_the_noise(campaign, name):
+    d = campaign[name]["diagnosis"]
     assert d["claimed"] and d["claimed"][0] == name, d["verdict"]
+    assert d["strengths"][0] == pytest.approx(HIDDEN[name], rel=0.25), d["verdict"]
     before, after = d["versions"][0], d["versions"][-1]
     assert after["reduced_chi2"] <= 2.0, d["versions"]
     assert after["chi2"] < before["chi2"]
-
-
-@pytest.mark.parametrize("name", sorted(set(HIDDEN) - {"herschel-bulkley"}))
-def test_a_hidden_effect_is_found_at_its_strength_and_the_error_falls_to_the_noise(campaign, name):
-    d = campaign[name]["diagnosis"]
-    found_and_error_falls(d, name)
-    assert d["strengths"][0] == pytest.approx(HIDDEN[name], rel=0.25), d["verdict"]
-
-
-def test_hidden_herschel_bulkley_is_found_and_the_error_falls_to_the_noise(campaign):
-    found_and_error_falls(campaign["herschel-bulkley"]["diagnosis"], "herschel-bulkley")
 
 
 def test_two_hidden_effects_are_both_found_or_the_second_is_named_as_not_separable(campaign):

@@ -32,6 +32,10 @@ def test_slump_falls_as_the_yield_stress_rises_and_mass_is_conserved(O):
         assert r["mass_before_kg"] == pytest.approx(cone_mass, rel=0.005 / 0.9 + one)
         assert r["fill_height_m"] == pytest.approx(slump.CONE["height"], abs=0.02)  # full to the top
         assert 0 < r["porosity"] < 0.3
+        h = r["history"]  # during the lift: starts from the filled cone, ends when the cone is off
+        assert h["time_s"][0] == 0 and h["slump_m"][0] == pytest.approx(0.0, abs=1e-9)
+        assert h["slump_flow_m"][0] <= slump.CONE["bottom_diameter"] + 1e-9
+        assert all(b > a for a, b in zip(h["time_s"], h["time_s"][1:])) and h["time_s"][-1] >= slump.LIFT_TIME
         slumps.append(r["slump_m"])
         flows.append(r["slump_flow_m"])
         assert 0 < r["slump_m"] < slump.CONE["height"]

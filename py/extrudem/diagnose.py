@@ -165,6 +165,11 @@ def _finish(c, catalogue, runs, scatter_seeds, workers, progress, tolerance, sec
         pipeline.compare(c.data_dir, m, folder, workers=workers, progress=progress, tolerance=tolerance, runs=runs)
         reports[label] = str(folder / "report.html")
     r = c.ranking
+    verdict = r.verdict
+    final = c.history[-1]["strengths"] if c.history else []
+    if final and list(final) != [_round(x) for x in r.strengths]:
+        verdict += " Refined on its confirmation runs: " + ", ".join(
+            f"{e} at {x:.3g}" for e, x in zip(r.claimed, final)) + "."
     summary = {
         "dataset": str(c.data_dir), "preset": c.preset, "seed": c.seed, "scatter_seeds": list(scatter_seeds),
         "observations": len(c.used), "seed_scatter": c.scatter,
@@ -174,7 +179,7 @@ def _finish(c, catalogue, runs, scatter_seeds, workers, progress, tolerance, sec
         "claimed": list(r.claimed), "strengths": c.history[-1]["strengths"] if c.history else [],
         "strength_attributes": [catalogue[e].attribute for e in r.claimed], "indistinct": r.indistinct,
         "unseparated": r.unseparated,
-        "verdict": r.verdict, "confirmations": c.history,
+        "verdict": verdict, "confirmations": c.history,
         "versions": [{"version": label, "effects": m.effects_text, **err} for (label, m, _), err in zip(versions, errors)],
         "reports": reports, "seconds": round(seconds, 1)}
     _page(c.out, summary, ledger_path)

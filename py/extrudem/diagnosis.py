@@ -10,7 +10,8 @@ Conventions (residual = model − measurement, SI):
   simulate.
 * **Signature.** How each prediction moves with an effect's strength: runs with the effect on the same
   packing as the baseline, minus the baseline (so the packing scatter cancels), interpolated piecewise
-  linearly in the strength through (0, 0) and extended linearly to twice the largest strength run.
+  linearly in the strength through (0, 0) and continued linearly past the largest strength run, up to
+  ``upper`` (default twice that strength; extrudem.diagnose fits no further than its largest probe).
 * **Fit.** The strength minimising χ² = Σ (residual/σ)² with the baseline plus the signature; pairs of
   effects are fitted with their signatures added.
 * **Verdict.** A candidate is claimed when the likelihood-ratio test against the model without it
@@ -206,9 +207,15 @@ def fit_pair(observations, baseline, sigma, sig_a, sig_b, candidates=1):
     ga, gb = np.linspace(0, sig_a.limit, 21), np.linspace(0, sig_b.limit, 21)
     values = np.array([[cost((a, b)) for b in gb] for a in ga])
     i, j = np.unravel_index(np.argmin(values), values.shape)
-    best = optimize.minimize(cost, (ga[i], gb[j]), method="Nelder-Mead",
-                             options={"xatol": 1e-5 * max(sig_a.limit, sig_b.limit), "fatol": 1e-9})
-    x = np.clip(best.x, 0, [sig_a.limit, sig_b.limit]) if best.fun < values[i, j] else (ga[i], gb[j])
+    # start also from each effect alone at its best, so that the pair never fits worse than either single
+    starts = [(ga[i], gb[j]), (fit_one(observations, baseline, sigma, sig_a).strengths[0], 0.0),
+              (0.0, fit_one(observations, baseline, sigma, sig_b).strengths[0])]
+    x = min(starts, key=cost)
+    for start in starts:
+        best = optimize.minimize(cost, start, method="Nelder-Mead",
+                                 options={"xatol": 1e-5 * max(sig_a.limit, sig_b.limit), "fatol": 1e-9})
+        if best.fun < cost(x):
+            x = np.clip(best.x, 0, [sig_a.limit, sig_b.limit])
     return Fit((sig_a.effect, sig_b.effect), (float(x[0]), float(x[1])), cost(x), n, cost((0, 0)), candidates)
 
 
@@ -330,10 +337,12 @@ def structure(observations, z, fineness, alpha=ALPHA):
                 if cov == "time":
                     groups = {}
                     for o, zi in zip(obs, ze):
-                        groups.setdefault((o.mix, o.nozzle), []).append((o.time, zi))
-                    signs = [np.sign(_slope(*zip(*g))[0]) for g in groups.values() if len(g) > 1]
+                        if o.time == o.time:  # rows without a time (a final slump) have no trend to join
+                            groups.setdefault((o.mix, None if o.nozzle != o.nozzle else o.nozzle), []).append((o.time, zi))
+                    signs = [np.sign(_slope(*zip(*g))[0]) for g in groups.values() if len(set(t for t, _ in g)) > 1]
                     same = sum(s == np.sign(b) for s in signs)
-                    text += " at every nozzle" if same == len(signs) else f" at {same} of {len(signs)} nozzles"
+                    where = "nozzle" if any(o.nozzle == o.nozzle for o in obs) else "mix"
+                    text += f" at every {where}" if same == len(signs) else f" at {same} of {len(signs)} {where}s"
             else:
                 text = f"the {name} residual does not depend on the {cov} (p = {p:.2g})"
             found.append(Finding(e, cov, b, p, int(ok.sum()), text))

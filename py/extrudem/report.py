@@ -24,7 +24,8 @@ def errors_beside_paper(table, reference, mixes):
     """Slump and slump flow per mix: measured, ours, the paper's model, the continuum estimate [mm]."""
     rows = []
     ref = {(o.experiment, o.mix): o for o in reference}
-    for _, r in table[table.experiment.isin(["slump", "slump_flow"])].iterrows():
+    final = table.time.isna()  # the paper's slump values are the final ones; timed rows are in the tables
+    for _, r in table[table.experiment.isin(["slump", "slump_flow"]) & final].iterrows():
         m = mixes[r.mix]
         cont = continuum.slump(m.rheology.dynamic_yield_stress, m.density)[0 if r.experiment == "slump" else 1]
         o = ref.get((r.experiment, r.mix))
@@ -61,7 +62,7 @@ def _figures(folder, table, observations, reference, results, mixes):
     ref = {(o.experiment, o.mix): o.value for o in reference}
     for ax, exp in zip(axes, ("slump", "slump_flow")):
         x = np.arange(len(names))
-        sub = table[table.experiment == exp].set_index("mix")
+        sub = table[(table.experiment == exp) & table.time.isna()].set_index("mix")
         series = [("measured", [sub.measured.get(m, np.nan) for m in names], "k"),
                   ("extrudem DEM", [sub.predicted.get(m, np.nan) for m in names], "tab:blue"),
                   ("paper's DEM", [ref.get((exp, m), np.nan) for m in names], "tab:orange"),

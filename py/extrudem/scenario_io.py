@@ -1,5 +1,6 @@
 """Helpers of the scenario scripts: parameters, resumable results, CSV, VTK for ParaView, the packing cache."""
 import csv
+import fcntl
 import hashlib
 import io
 import os
@@ -11,7 +12,8 @@ from .results import write_atomic
 
 # dataset folder ('' = bundled), F_max,comp factor, effects, packing cache folder ('' = none)
 COMMON = dict(data="", comp_factor=1.0, effects="", packings="")
-NOT_PACKING = ("out", "vtk", "effects", "packings", "data")  # arguments that do not change a packing
+# arguments that do not change a packing (the dataset enters through its model inputs' digest)
+NOT_PACKING = ("out", "vtk", "effects", "effect_spec", "packings", "data", "data_dir")
 
 
 def arguments(prog, defaults, argv):
@@ -56,10 +58,10 @@ def add_vtk(omega, folder, name, every=2000):
 
 
 def _code_digest():
-    """What a packing is made by: our Python sources and the plugin library."""
+    """What a packing is made by: our Python sources, the scenario scripts and the plugin library."""
     from . import runtime
     h = hashlib.sha256()
-    for f in sorted((runtime.ROOT / "py" / "extrudem").glob("*.py")):
+    for f in sorted([*(runtime.ROOT / "py" / "extrudem").glob("*.py"), *(runtime.ROOT / "scenarios").glob("*.py")]):
         h.update(f.read_bytes())
     lib = Path(os.environ.get("EXTRUDEM_YADE_LIBDIR", "")) / "extrudem" / "libextrudem.so"
     if lib.is_file():
@@ -73,8 +75,7 @@ def packing_key(script, args):
     (not the effects: they are switched on after packing), the dataset's model inputs and the code."""
     from .pipeline import inputs_digest
     from .data import BUNDLED
-    shaping = sorted((k, str(v)) for k, v in vars(args).items()
-                     if k not in NOT_PACKING and k not in ("data_dir", "effect_spec"))
+    shaping = sorted((k, str(v)) for k, v in vars(args).items() if k not in NOT_PACKING)
     inputs = inputs_digest(args.data_dir or BUNDLED)
     text = repr((script, shaping, inputs, _code_digest()))
     return f"{script}-{hashlib.sha256(text.encode()).hexdigest()[:16]}"
@@ -83,23 +84,28 @@ def packing_key(script, args):
 def packed(omega, script, args, build):
     """The scene and handle ``build()`` makes, taken from the packing cache ``args.packings`` when it holds
     them (YADE's O.save / O.load, the handle pickled beside). Runs that differ only in their effects then
-    start from one packing and skip the settling. Every run, the first included, continues from the file,
-    so all start identically; files are written atomically (a crash leaves none half-written)."""
+    start from one packing and skip the settling. One process builds a key while the others wait on its lock
+    file; every run, the first included, continues from the file, so all start identically; files are
+    written atomically (a crash leaves none half-written)."""
     if not args.packings:
         return build()
     folder = Path(args.packings)
     folder.mkdir(parents=True, exist_ok=True)
     stem = folder / packing_key(script, args)
     scene, meta = stem.with_suffix(".yade.gz"), stem.with_suffix(".handle")
-    if not (scene.is_file() and meta.is_file()):
-        handle = build()
-        tmp = stem.with_name(f".{stem.name}.{os.getpid()}")
-        omega.save(str(tmp) + ".yade.gz")
-        os.replace(str(tmp) + ".yade.gz", scene)
-        write_atomic(meta, pickle.dumps(handle))
-        print(f"packing: saved {scene}")
-    else:
-        print(f"packing: loaded {scene}")
+    with open(stem.with_suffix(".lock"), "w") as lock:  # one builder per key; the others wait, then load
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        if not (scene.is_file() and meta.is_file()):
+            handle = build()
+            tmp = f"{stem.with_name('.' + stem.name)}.{os.getpid()}.yade.gz"
+            omega.save(tmp)
+            with open(tmp, "rb") as f:
+                os.fsync(f.fileno())
+            os.replace(tmp, scene)
+            write_atomic(meta, pickle.dumps(handle))
+            print(f"packing: saved {scene}")
+        else:
+            print(f"packing: loaded {scene}")
     omega.load(str(scene))
     handle = pickle.loads(meta.read_bytes())
     handle.concrete.material = omega.materials[handle.concrete.material.id]

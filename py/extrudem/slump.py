@@ -8,7 +8,10 @@
   highest point of the slumped concrete;
 * slump flow [m]: mean of the spread's diameters along x and y, each taken between the 0.5th and
   99.5th percentiles of the particles' outer extents (so that one stray particle does not count);
-* the normal contact forces against height in the filled cone before lifting, for the calibration.
+* the normal contact forces against height in the filled cone before lifting, for the calibration;
+* the slump and the slump flow against time from the start of the lift to its end (a video of the test),
+  after every 500 steps (0.058 s at `test`). At `test` the early slump follows the paste's rate dependence
+  smoothly where the final one switches between two states.
 """
 import time
 from dataclasses import dataclass, field
@@ -73,6 +76,15 @@ def build(omega, mix_name="M1", preset_name="test", seed=1, rheology=None, max_c
     return handle
 
 
+def shape(omega, concrete):
+    """(slump [m], slump flow [m], the two diameters [m]) of the concrete as it stands now."""
+    pos, rad = scene.positions_and_radii(omega, concrete.ids)
+    top = float(np.max(pos[:, 2] + rad))
+    diameters = [float(np.percentile(pos[:, axis] + rad, 99.5) - np.percentile(pos[:, axis] - rad, 0.5))
+                 for axis in (0, 1)]
+    return concrete.fill_height - top, float(np.mean(diameters)), diameters
+
+
 def contact_forces_by_height(omega):
     """(height of the contact point [m], normal force [N]) of every particle-particle contact."""
     import yade
@@ -94,28 +106,27 @@ def run(omega, handle, watchdog=None, effects=None):
     t0 = time.time()
     lift = yade.TranslationEngine(ids=handle.cone_ids, translationAxis=(0, 0, 1), velocity=LIFT_SPEED)
     omega.engines = omega.engines[:-1] + [lift, omega.engines[-1]]
-    t_lift_end = omega.time + s["lift_time"]
+    t_start = omega.time
+    t_lift_end = t_start + s["lift_time"]
     inertial = 0.0
+    history = [(0.0, *shape(omega, c))]
     while omega.time < t_lift_end:
         omega.run(500, True)
         watchdog.check(omega, "(lifting the cone)")
         inertial = max(inertial, scene.inertial_number(omega, c.ids, CONE["height"]))
+        history.append((omega.time - t_start, *shape(omega, c)))
     lift.dead = True
     for i in handle.cone_ids:
         omega.bodies.erase(i)
     unbalanced = scene.settle(omega, watchdog, s["tolerance"], s["flow_time"])
-    pos, rad = scene.positions_and_radii(omega, c.ids)
-    top = float(np.max(pos[:, 2] + rad))
-    diameters = []
-    for axis in (0, 1):
-        lo = np.percentile(pos[:, axis] - rad, 0.5)
-        hi = np.percentile(pos[:, axis] + rad, 99.5)
-        diameters.append(hi - lo)
+    slump_m, flow_m, diameters = shape(omega, c)
     return {
-        "slump_m": c.fill_height - top,
+        "slump_m": slump_m,
         "fill_height_m": c.fill_height,
-        "slump_flow_m": float(np.mean(diameters)),
-        "flow_diameters_m": [float(d) for d in diameters],
+        "slump_flow_m": flow_m,
+        "flow_diameters_m": diameters,
+        "history": {"time_s": [h[0] for h in history], "slump_m": [h[1] for h in history],
+                    "slump_flow_m": [h[2] for h in history]},
         "mass_before_kg": mass0,
         "mass_after_kg": c.mass(omega),
         "particles": len(c.ids),

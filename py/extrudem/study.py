@@ -181,7 +181,16 @@ def predictor(results):
             return None, "a model input (rheometer)"
         if o.experiment in SLUMP:
             r = results.slump.get(o.mix)
-            return (None, "no run") if r is None else (r[f"{o.experiment}_m"], "")
+            if r is None:
+                return None, "no run"
+            if math.isnan(o.time):
+                return r[f"{o.experiment}_m"], ""
+            if "history" not in r:
+                return None, "the run has no history (made before it was recorded): rerun it"
+            h = r["history"]
+            if not h["time_s"][0] <= o.time <= h["time_s"][-1]:
+                return None, f"the history covers the lift, 0 to {h['time_s'][-1]:.1f} s"
+            return _at(h["time_s"], h[f"{o.experiment}_m"], o.time)[0], "during the lift"
         r = results.extrusion.get((o.mix, int(round(o.nozzle * 1e3))))
         if r is None:
             return None, "no run"

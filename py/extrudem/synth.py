@@ -29,8 +29,12 @@ from .validate import require
 # ~400-500-particle slumps of M1 and M2 sit at the collapse threshold and fall either way: M2 on seed 1
 # gave 139 mm with rolling resistance 0.1 and 6 mm with 0.1001 (M1, seeds 1 and 2: 129 and 14 mm), so they
 # carry no information on an effect; M1's extrusions also cost twice those of M3 (46 s against 18 s).
+# `slump_times`: the slump and the slump flow also at these times [s] after the lift starts (a video): at `test`
+# the Herschel-Bulkley index moves the M3 slump at 1 s smoothly (56, 62, 66, 73, 79, 81 mm for n-1 = 0, 0.3,
+# 0.45, 0.6, 0.8, 1.0) where the final slump only switches between 164 and ~96 mm.
 DESIGN = {
-    "test": dict(slumps=("M3",), extrusions=(("M2", 30), ("M3", 25)), times=(0.4, 0.8, 1.2)),
+    "test": dict(slumps=("M3",), extrusions=(("M2", 30), ("M3", 25)), times=(0.4, 0.8, 1.2),
+                 slump_times=(0.5, 1.0, 1.5)),
     "quick": dict(slumps=("M2", "M3"), extrusions=(("M2", 30), ("M3", 25)), times=(0.5, 1.0, 1.5, 2.0)),
     "paper": dict(slumps=("M1", "M2", "M3"), extrusions=(("M1", 20), ("M2", 25), ("M3", 30)),
                   times=(3.0, 6.0, 9.0, 12.0, 15.0)),
@@ -47,8 +51,8 @@ def design(preset):
     d = DESIGN[preset]
     out = []
     for mix in d["slumps"]:
-        out += [data.Observation(e, mix, math.nan, math.nan, math.nan, math.nan, "", PROVENANCE, "")
-                for e in ("slump", "slump_flow")]
+        out += [data.Observation(e, mix, math.nan, t, math.nan, math.nan, "", PROVENANCE, "")
+                for e in ("slump", "slump_flow") for t in (math.nan, *d.get("slump_times", ()))]
     for mix, nozzle in d["extrusions"]:
         out += [data.Observation("extrusion_force", mix, nozzle * 1e-3, t, math.nan, math.nan, "", PROVENANCE, "")
                 for t in d["times"]]
