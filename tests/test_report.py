@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from extrudem import data, pipeline, report, runtime, study
+from extrudem import data, mix, pipeline, report, runtime, study
 
 FIGURES = ["figures/slump.png", "figures/force.png", "figures/width.png", "figures/clogging.png"]
 
@@ -51,7 +51,7 @@ def test_a_broken_page_is_caught(paper, tmp_path):
 def test_a_rerun_redoes_nothing(paper):
     out, _, _ = paper
     observations = data.load_observations(data.BUNDLED / "observations.csv")
-    model = study.Model("test", inputs=pipeline.inputs_digest(data.BUNDLED))  # as compare names its runs
+    model = study.Model("test", inputs=mix.inputs_digest(data.BUNDLED))  # as compare names its runs
     outcomes = study.run(observations, model, out, data.BUNDLED, progress=None)
     assert outcomes and all(o.status == "skipped" for o in outcomes)
 

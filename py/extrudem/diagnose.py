@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import diagnosis, effects, ledger, pipeline, study
+from . import diagnosis, effects, ledger, mix, pipeline, study
 from .results import write_json
 
 REFINE_TOLERANCE = 0.05
@@ -74,7 +74,7 @@ class Case:
     def __init__(self, data_dir, out, preset, seed):
         self.data_dir, self.out = Path(data_dir).resolve(), Path(out).resolve()
         self.observations, self.reference, self.mixes = pipeline.load(self.data_dir)
-        self.inputs = pipeline.inputs_digest(self.data_dir)
+        self.inputs = mix.inputs_digest(self.data_dir)
         self.used = diagnosis.usable(self.observations)
         self.preset, self.seed = preset, seed
         self.history, self.confirmed, self.pending = [], None, None
@@ -176,7 +176,7 @@ def _finish(c, catalogue, runs, scatter_seeds, workers, progress, tolerance, sec
         "failing": [_row(o, p, s) for o, p, res, s in zip(c.used, c.p0, c.r0, c.sigma) if abs(res) > s],
         "findings": [f.__dict__ for f in c.findings],
         "candidates": [_fit_row(f) for f in r.singles], "pairs": [_fit_row(f) for f in r.pairs],
-        "claimed": list(r.claimed), "strengths": c.history[-1]["strengths"] if c.history else [],
+        "claimed": list(r.claimed), "strengths": final,
         "strength_attributes": [catalogue[e].attribute for e in r.claimed], "indistinct": r.indistinct,
         "unseparated": r.unseparated,
         "verdict": verdict, "confirmations": c.history,

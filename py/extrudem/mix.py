@@ -92,6 +92,18 @@ class Mix:
 RHEOLOGY = ("static_yield_stress", "dynamic_yield_stress", "plastic_viscosity")
 
 
+def inputs_digest(data_dir):
+    """A short digest of what the runs take from a dataset (mixes.csv, the rheometer rows): datasets with the
+    same digest can share runs."""
+    import hashlib
+    from . import data
+    observations, _, mix_rows = data.load_dataset(data_dir)
+    rows = sorted((o.experiment, o.mix, o.value) for o in observations if o.experiment in RHEOLOGY)
+    text = repr((rows, sorted((m, sorted((k, str(v)) for k, v in r.items() if k != "provenance"))
+                              for m, r in mix_rows.items())))
+    return hashlib.sha256(text.encode()).hexdigest()[:8]
+
+
 def mixes_from(observations, mixes):
     """Mixes of a dataset (data.load_observations, data.load_mixes): fineness modulus and proportions
     from its mixes file, the rheology from its rheometer rows. A mix without all three rheology values

@@ -17,17 +17,6 @@ def load(data_dir):
     return observations, reference, mix.mixes_from(observations, mix_rows)
 
 
-def inputs_digest(data_dir):
-    """A short digest of what the runs take from a dataset (mixes.csv, the rheometer rows): datasets with the
-    same digest can share runs."""
-    import hashlib
-    observations, _, mix_rows = data.load_dataset(data_dir)
-    rows = sorted((o.experiment, o.mix, o.value) for o in observations if o.experiment in mix.RHEOLOGY)
-    text = repr((rows, sorted((m, sorted((k, str(v)) for k, v in r.items() if k != "provenance"))
-                              for m, r in mix_rows.items())))
-    return hashlib.sha256(text.encode()).hexdigest()[:8]
-
-
 def compare(data_dir, model, out, workers=2, progress=print, tolerance=0.1, runs=None, ledger_path=None):
     """Run what ``data_dir`` needs for ``model`` (a study.Model), compare, write the report into
     ``out``. Runs go under ``runs`` (default ``out``). With ``ledger_path`` the version joins that ledger
@@ -37,7 +26,7 @@ def compare(data_dir, model, out, workers=2, progress=print, tolerance=0.1, runs
     data_dir = Path(data_dir).resolve()
     runs = out if runs is None else runs
     if not model.inputs:  # the run folders name the dataset's model inputs, so runs are shared only where valid
-        model = dataclasses.replace(model, inputs=inputs_digest(data_dir))
+        model = dataclasses.replace(model, inputs=mix.inputs_digest(data_dir))
     t0 = time.time()
     study.run(observations, model, runs, data_dir, workers=workers, progress=progress)
     results = study.load(observations, model, runs)

@@ -73,8 +73,8 @@ def _code_digest():
 def packing_key(script, args):
     """File stem of a packing in the cache: the script, every argument that shapes the scene before the run
     (not the effects: they are switched on after packing), the dataset's model inputs and the code."""
-    from .pipeline import inputs_digest
     from .data import BUNDLED
+    from .mix import inputs_digest
     shaping = sorted((k, str(v)) for k, v in vars(args).items() if k not in NOT_PACKING)
     inputs = inputs_digest(args.data_dir or BUNDLED)
     text = repr((script, shaping, inputs, _code_digest()))

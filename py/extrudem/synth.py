@@ -106,7 +106,7 @@ def synth_many(cases, noise, seed, preset="test", work=None, workers=2, progress
     for spec, out, key in jobs:
         require("key", str(key), out not in key.parents, f"outside the dataset folder {out}")
         require("work", str(work), out not in work.parents and work != out, f"outside the dataset folder {out}")
-    from .pipeline import inputs_digest
+    from .mix import inputs_digest
     inputs = inputs_digest(data.BUNDLED)  # the paper's mixes and rheology: the runs diagnose makes of our datasets
     models = [study.Model(preset, seed, spec, nozzles=(), inputs=inputs) for spec, _, _ in jobs]
     study.run_many(observations, models, work, data.BUNDLED, workers=workers, progress=progress)
