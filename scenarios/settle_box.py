@@ -12,7 +12,7 @@ import numpy as np
 from yade import O, geom, pack, utils
 import yade
 
-from extrudem import hcss, results
+from extrudem import hcss, results, scene
 from extrudem.validate import require
 
 parser = argparse.ArgumentParser(prog="settle_box.py")
@@ -44,7 +44,7 @@ O.dt = hcss.critical_timestep(material, core)
 
 start = time.time()
 while True:
-    O.run(500, True)
+    scene.advance(O, 500)
     unbalanced = utils.unbalancedForce()
     kinetic = utils.kineticEnergy()
     if not (np.isfinite(unbalanced) and np.isfinite(kinetic)):

@@ -104,7 +104,7 @@ def run(omega, handle, watchdog=None, effects=None):
     while omega.time - t0 < s["duration"] - 1e-12:
         reads = []
         for _ in range(LOAD_CELL_READS):
-            omega.run(steps_per_read, True)
+            scene.advance(omega, steps_per_read)
             reads.append(omega.forces.f(handle.piston_id)[2])
         inertial = max(inertial, scene.inertial_number(omega, c.ids, handle.region.z_top))
         watchdog.check(omega, f"(piston force {omega.forces.f(handle.piston_id)[2]:.3g} N)")

@@ -108,12 +108,20 @@ def pack(omega, concrete, region, watchdog, settings, seed=1, extension=3.0):
     return concrete
 
 
+def advance(omega, steps):
+    """Run ``steps`` time steps and return. Not ``O.run(steps, True)``: its wait polls every 40 ms, so each
+    call returns ~20 ms late on average (40 ms for a short chunk; measured), which cost 10-20 % of a `test` run
+    made of short chunks. ``O.step()`` runs the same engines in this thread and returns at once."""
+    for _ in range(int(steps)):
+        omega.step()
+
+
 def settle(omega, watchdog, tolerance, max_time, chunk=200):
     """Run until YADE's mean unbalanced-force ratio is below ``tolerance`` or ``max_time`` [s] passed."""
     from yade import utils
     t_end = omega.time + max_time
     while True:
-        omega.run(chunk, True)
+        advance(omega, chunk)
         watchdog.check(omega)
         unbalanced = utils.unbalancedForce()
         if unbalanced < tolerance or omega.time >= t_end:

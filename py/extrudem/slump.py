@@ -111,7 +111,7 @@ def run(omega, handle, watchdog=None, effects=None):
     inertial = 0.0
     history = [(0.0, *shape(omega, c))]
     while omega.time < t_lift_end:
-        omega.run(500, True)
+        scene.advance(omega, 500)
         watchdog.check(omega, "(lifting the cone)")
         inertial = max(inertial, scene.inertial_number(omega, c.ids, CONE["height"]))
         history.append((omega.time - t_start, *shape(omega, c)))
