@@ -75,7 +75,8 @@ def cmd_compare(args):
         print(f"extrudem compare: {e}", file=sys.stderr)
         return 2
     done = table.dropna(subset=["residual"])
-    print(f"{int(done.fails.sum())} of {len(done)} observations fail; report: {page}")
+    print(f"{int(done.fails.sum())} of {len(done)} observations fail beyond their measurement uncertainty "
+          f"(a ledger beside a diagnosis counts the packing scatter too); report: {page}")
     return 0
 
 
