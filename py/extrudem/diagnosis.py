@@ -197,8 +197,9 @@ def _interval(cost, grid, values, s, level):
     return edge(-1), edge(+1)
 
 
-def fit_pair(observations, baseline, sigma, sig_a, sig_b, candidates=1):
-    """Best strengths of two effects together, their signatures added (first order)."""
+def fit_pair(observations, baseline, sigma, sig_a, sig_b, candidates=1, alone=None):
+    """Best strengths of two effects together, their signatures added (first order). ``alone``: each effect's
+    best strength by itself (fit_one), when the caller has them already."""
     n, observations = len(observations.value if isinstance(observations, Measured) else observations), _measured(observations)
     def cost(x):
         a = float(np.clip(x[0], 0, sig_a.limit))
@@ -208,8 +209,8 @@ def fit_pair(observations, baseline, sigma, sig_a, sig_b, candidates=1):
     values = np.array([[cost((a, b)) for b in gb] for a in ga])
     i, j = np.unravel_index(np.argmin(values), values.shape)
     # start also from each effect alone at its best, so that the pair never fits worse than either single
-    starts = [(ga[i], gb[j]), (fit_one(observations, baseline, sigma, sig_a).strengths[0], 0.0),
-              (0.0, fit_one(observations, baseline, sigma, sig_b).strengths[0])]
+    a_alone, b_alone = alone or (fit_one(observations, baseline, sigma, sig).strengths[0] for sig in (sig_a, sig_b))
+    starts = [(ga[i], gb[j]), (a_alone, 0.0), (0.0, b_alone)]
     x = min(starts, key=cost)
     for start in starts:
         best = optimize.minimize(cost, start, method="Nelder-Mead",
@@ -244,7 +245,8 @@ def rank(observations, baseline, sigma, signatures, alpha=ALPHA):
     K = len(signatures)
     observations = _measured(observations)
     singles = sorted((fit_one(observations, baseline, sigma, s, K) for s in signatures), key=lambda f: f.bic)
-    pairs = sorted((fit_pair(observations, baseline, sigma, a, b, K * (K - 1) // 2)
+    alone = {f.effects[0]: f.strengths[0] for f in singles}
+    pairs = sorted((fit_pair(observations, baseline, sigma, a, b, K * (K - 1) // 2, (alone[a.effect], alone[b.effect]))
                     for a, b in combinations(signatures, 2)), key=lambda f: f.bic)
     out = Ranking(singles, pairs)
     if not singles:
