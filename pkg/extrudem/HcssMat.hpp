@@ -32,7 +32,7 @@ public:
 		((Real, shellKn, 1e5, Attr::triggerPostLoad, "Elastic normal stiffness of one paste shell [N/m], for unloading, reloading and tension before yield; two shells act in series. Must be at least the shell's virgin loading slope :math:`2F_{max,comp}/W`."))
 		((Real, shellKs, 5e4, Attr::triggerPostLoad, "Elastic tangential stiffness of one paste shell [N/m] (series at the contact)."))
 		((Real, maxCompForce, 0.01, Attr::triggerPostLoad, "Compressive force :math:`F_{max,comp}` [N] reached when the shells have been squeezed by :math:`W` (particle–particle) — calibrated on the slump test (Sec. 3.3.1)."))
-		((Real, maxTensileForce, -1, Attr::triggerPostLoad, "Peak tensile force :math:`F_{max,ten}` [N] of the paste bridge; negative means equal to ``maxCompForce`` (the paper: 'in theory' equal)."))
+		((Real, maxTensileForce, -1, Attr::triggerPostLoad, "Peak tensile force :math:`F_{max,ten}` [N] of the paste bridge; negative means equal to ``maxCompForce`` (the paper's 'in theory' equality, read literally). ``extrudem.hcss.contact_parameters`` sets the paste's von Mises tension :math:`\\sqrt{3}\\tau_0\\pi R^2`, which the slump calibration of ``maxCompForce`` leaves alone (docs/contact-law.md)."))
 		((Real, tensileYieldForce, 0.003, Attr::triggerPostLoad, "Tensile yield force :math:`F_0` [N] of the paste bridge, :math:`0\\le F_0\\le F_{max,ten}`."))
 		((Real, staticYieldStress, 1000, Attr::triggerPostLoad, "Static yield stress of the paste :math:`\\tau_s` [Pa]: shear strength of a contact at rest."))
 		((Real, dynamicYieldStress, 300, Attr::triggerPostLoad, "Dynamic (Bingham) yield stress :math:`\\tau_0` [Pa]: shear strength of a flowing contact, also :math:`\\tau_0` of Eq. (3); :math:`\\tau_0\\le\\tau_s`."))

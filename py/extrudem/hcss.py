@@ -31,7 +31,7 @@ def von_mises_comp_force(rheology, core_radius):
 
 def contact_parameters(rheology, core_radius, shell_thickness, density, coordination=6.0,
                        unloading_ratio=10.0, core_ratio=10.0, shear_ratio=0.5, contact_angle=0.0,
-                       bridge_core_radius=None, max_comp_force=None):
+                       bridge_core_radius=None, max_comp_force=None, max_tensile_force=None):
     """HcssMat attributes derived from measured rheology and particle size, step by step.
 
     1. Paste area of a contact: A = pi R^2 (R = ``core_radius`` [m], equal particles).
@@ -43,7 +43,13 @@ def contact_parameters(rheology, core_radius, shell_thickness, density, coordina
        (paper Sec. 3.3.1, Eq. 5; :mod:`extrudem.calibration`) replaces it: pass ``max_comp_force``
        [N] and the stiffnesses of step 6 follow it.
     4. Tensile yield of the bridge F_0 = tau_0 A (the paste yields in tension at its shear yield
-       stress, Tresca); F_max,ten = F_max,comp (paper: equal "in theory").
+       stress, Tresca); its peak F_max,ten = sqrt(3) tau_0 A, the von Mises tensile yield of the paste
+       across the contact, unless ``max_tensile_force`` [N] is given. The paper: F_max,ten = F_max,comp
+       "in theory", which holds for the von Mises values (a Bingham paste yields in tension and in
+       compression at the same sqrt(3) tau_0). The slump calibration replaces only F_max,comp: it measures
+       the compressive forces of the granular skeleton under the cone's weight (the largest of a band,
+       concentrated by force chains), not the strength of a paste bridge, which the paste's yield stress
+       bounds. Why, with measurements: docs/contact-law.md, "Tension after the calibration".
     5. Bridge volume: each particle shares its shell V_s = 4/3 pi ((R+W)^3 - R^3) evenly among
        ``coordination`` bridges, each bridge drawing on two particles: V_liq = 2 V_s / z, with R =
        ``bridge_core_radius`` (default ``core_radius``). One material holds one V_liq: for a graded
@@ -64,6 +70,9 @@ def contact_parameters(rheology, core_radius, shell_thickness, density, coordina
     area = math.pi * core_radius ** 2
     f_comp = von_mises_comp_force(rheology, core_radius) if max_comp_force is None else max_comp_force
     require("max_comp_force", f_comp, f_comp > 0, "> 0 N")
+    f_ten = von_mises_comp_force(rheology, core_radius) if max_tensile_force is None else max_tensile_force
+    f_0 = rheology.dynamic_yield_stress * area
+    require("max_tensile_force", f_ten, f_ten >= f_0, f">= F_0 = tau_0 pi R^2 = {f_0:.4g} N")
     rb = core_radius if bridge_core_radius is None else bridge_core_radius
     require("bridge_core_radius", rb, rb > 0, "> 0 m")
     shell_volume = 4.0 / 3.0 * math.pi * ((rb + shell_thickness) ** 3 - rb ** 3)
@@ -75,8 +84,8 @@ def contact_parameters(rheology, core_radius, shell_thickness, density, coordina
         dynamicYieldStress=rheology.dynamic_yield_stress,
         plasticViscosity=rheology.plastic_viscosity,
         maxCompForce=f_comp,
-        maxTensileForce=f_comp,
-        tensileYieldForce=rheology.dynamic_yield_stress * area,
+        maxTensileForce=f_ten,
+        tensileYieldForce=f_0,
         liquidVolume=2.0 * shell_volume / coordination,
         contactAngle=contact_angle,
         shellKn=shell_kn,
