@@ -35,11 +35,31 @@ def cmd_demo(args):
 
 
 def cmd_slump(args):
+    """The paper's order (Sec. 3.3.1): calibrate F_max,comp on this mix, preset and packing seed into
+    OUT/calibration (skipped when it is there), then the slump test with that factor; ``--comp-factor``
+    takes a factor instead (1: the von Mises starting value)."""
+    import subprocess
+    from pathlib import Path
+
+    from .results import read_json
+    from .validate import require
+    if args.comp_factor is not None:
+        require("--comp-factor", args.comp_factor, 0 < args.comp_factor <= 1e3, "in (0, 1000]")
     runtime.run_setup(quiet=True)
-    script = runtime.ROOT / "scenarios" / "slump.py"
-    argv = runtime.yade_command("-n", "-x", script, "--mix", args.mix, "--preset", args.preset,
-                                "--seed", args.seed, "--out", args.out, "--vtk", int(args.vtk))
-    _exec(argv, runtime.yade_environment())
+    env = runtime.yade_environment()
+    common = ["--mix", args.mix, "--preset", args.preset, "--seed", args.seed]
+    factor = args.comp_factor
+    if factor is None:
+        calibration = Path(args.out) / "calibration"
+        done = subprocess.run(runtime.yade_command("-n", "-x", runtime.ROOT / "scenarios" / "calibrate.py", *common,
+                                                   "--out", calibration), env=env)
+        if done.returncode:
+            sys.exit(done.returncode)
+        factor = read_json(calibration / "calibration.json")["comp_factor"]
+        print(f"slump: calibrated F_max,comp factor {factor:.4g} ({calibration}/calibration.json)", flush=True)
+    argv = runtime.yade_command("-n", "-x", runtime.ROOT / "scenarios" / "slump.py", *common, "--out", args.out,
+                                "--vtk", int(args.vtk), "--comp-factor", repr(float(factor)))
+    _exec(argv, env)
 
 
 def cmd_extrude(args):
@@ -150,6 +170,9 @@ def build_parser():
     s.add_argument("--seed", type=int, default=1)
     s.add_argument("--out", default="results/slump", help="result folder (default: %(default)s)")
     s.add_argument("--vtk", action="store_true", help="write VTK files for ParaView")
+    s.add_argument("--comp-factor", type=float, default=None,
+                   help="F_max,comp as a multiple of the von Mises starting value, in (0, 1000] "
+                        "(default: calibrate it first, the paper's Sec. 3.3.1)")
     s.set_defaults(func=cmd_slump)
 
     s = sub.add_parser("extrude", help="piston extrusion through a nozzle; writes extrusion.json and force.csv in --out")
@@ -215,7 +238,7 @@ def main(argv=None):
     args = build_parser().parse_args(argv)
     try:
         return args.func(args) or 0
-    except runtime.SetupError as e:
+    except (runtime.SetupError, ValueError) as e:  # bad input or set-up: one clear line, no traceback
         print(f"extrudem: {e}", file=sys.stderr)
         return 2
 
