@@ -8,9 +8,10 @@ packing scatter the diagnosis estimates (seeds 3 and 4). The null dataset is mad
 the packing scatter alone must not make the diagnosis claim an effect. The hidden strengths lie between the two
 strengths the diagnosis probes (the class default and twice it, or the top of the stated range).
 
-Herschel-Bulkley's one signature in the final slump is a switch between two states (164 mm, or ~96 mm for
-n-1 from 0.45 to 1.0); the slump and slump flow 0.5-1.5 s into the lift (in the design since 2026-12-13) follow
-it smoothly, and with them it was fitted at 0.826 for 0.8 hidden, 68 % interval 0.49 to the range's end (1.0).
+Herschel-Bulkley's final-slump signature was a switch between two states (164 mm, or ~96 mm for n-1 from 0.45
+to 1.0, with the literal F_max,ten = F_max,comp); the slump and slump flow 0.5-1.5 s into the lift (in the design
+since 2026-12-13) follow it smoothly: fitted at 0.861 for 0.8 hidden, 68 % interval 0.65 to the range's end (1.0),
+with the paste's tension (docs/diagnosis.md has the whole table).
 """
 import json
 
