@@ -30,7 +30,10 @@ def test_slump_falls_as_the_yield_stress_rises_and_mass_is_conserved(O):
         assert r["porosity_reached"] and r["pfc_porosity"] == pytest.approx(0.1, abs=0.005), (factor, r)
         cone_mass = mix.get_mix("M1").density * handle.region.volume
         assert r["mass_before_kg"] == pytest.approx(cone_mass, rel=0.005 / 0.9 + one)
-        assert r["fill_height_m"] == pytest.approx(slump.CONE["height"], abs=0.02)  # full to the top
+        if r["particles_removed"] == 0:  # full to the top
+            assert r["fill_height_m"] == pytest.approx(slump.CONE["height"], abs=0.02)
+        else:  # packed denser than the target (a weak paste rearranges under its weight): the top lies lower
+            assert factor < 1 and r["fill_height_m"] < slump.CONE["height"] - 0.01, (factor, r)
         assert 0 < r["porosity"] < 0.3
         h = r["history"]  # during the lift: starts from the filled cone, ends when the cone is off
         assert h["time_s"][0] == 0 and h["slump_m"][0] == pytest.approx(0.0, abs=1e-9)
