@@ -74,18 +74,19 @@ def test_calibrated_force_is_stable_across_packing_seeds_and_the_slump_meets_tab
     done = subprocess.run([sys.executable, "-m", "extrudem", "slump", "--mix", "M1", "--preset", "test", "--out",
                            tmp_path / "s"], capture_output=True, text=True, cwd=runtime.ROOT)
     assert done.returncode == 0, done.stdout[-800:] + done.stderr[-800:]
+    folders = [tmp_path / "s" / "calibration", tmp_path / "c2", tmp_path / "c3"]  # seeds 1, 2, 3
+    for seed, folder in zip((2, 3), folders[1:]):
+        _yade("calibrate.py", "--mix", "M1", "--preset", "test", "--seed", seed, "--out", folder)
     forces = []
-    for seed in (1, 2, 3):
-        if seed > 1:
-            _yade("calibrate.py", "--mix", "M1", "--preset", "test", "--seed", seed, "--out", tmp_path / f"c{seed}")
-        c = read_json(tmp_path / (f"c{seed}" if seed > 1 else "s/calibration") / "calibration.json")
+    for folder in folders:
+        c = read_json(folder / "calibration.json")
         assert c["stress_at_yield_height_Pa"] == pytest.approx(338.8, rel=1e-6)  # Eq. 5 met at Z_y
         forces.append(c["max_comp_force_N"])
     median = sorted(forces)[1]
     # stated tolerance: every seed within 25 % of the median (a coarse x4 packing, ~450 particles)
     assert all(abs(f / median - 1) <= 0.25 for f in forces), forces
     s = read_json(tmp_path / "s" / "slump.json")
-    assert s["comp_factor"] == read_json(tmp_path / "s" / "calibration" / "calibration.json")["comp_factor"]
+    assert s["comp_factor"] == read_json(folders[0] / "calibration.json")["comp_factor"]
     # Table 2, M1: slump 140 mm. Tolerance of the coarse test preset: 25 % (the paper's own model: 14.1 %)
     assert s["slump_m"] == pytest.approx(0.140, rel=0.25)
     # Table 2's slump flow, 230 mm, is narrower than a yield-stress fluid's spread on a frictionless plate even

@@ -185,6 +185,8 @@ def test_normal_hysteresis_loop_dissipates_its_enclosed_area(O):
 def test_calibrated_compression_leaves_the_bridge_at_the_pastes_tensile_yield(O, comp_factor):
     """The slump calibration raises F_max,comp (17 x von Mises at `quick`); the paste bridge still pulls
     at most sqrt(3) tau_0 pi R^2, the paste's von Mises tensile yield on the contact (hcss step 4)."""
+    import yade
+
     from extrudem import hcss, mix
     rheology = mix.get_mix("M1").rheology
     core, shell = 2e-3, 1.5e-3
@@ -196,11 +198,9 @@ def test_calibrated_compression_leaves_the_bridge_at_the_pastes_tensile_yield(O,
     driver.speed = 0.01
     driver.leg(MINUS_X, gap + 0.3 * shell)         # into the shells, not the cores
     pressed = max(r["normal_force"] for r in driver.rows if r["real"])
-    import yade
-    d1, df = hcss.bridge_distances(yade.HcssMat(**m), core + shell)
+    _, df = hcss.bridge_distances(yade.HcssMat(**m), core + shell)
     driver.leg(X, 0.3 * shell + df + 0.1e-3)       # pull apart beyond rupture
     tension = -min(r["normal_force"] for r in driver.rows if r["real"])
     assert pressed == pytest.approx(0.3 * comp_factor * von_mises, rel=0.02)  # the calibrated shell
     assert tension == pytest.approx(von_mises, rel=0.01)
     assert not driver.rows[-1]["real"]  # the bridge broke at D_f
-

@@ -42,9 +42,9 @@ def cmd_slump(args):
     from pathlib import Path
 
     from .results import read_json
-    from .validate import require
+    from .scene import check_comp_factor
     if args.comp_factor is not None:
-        require("--comp-factor", args.comp_factor, 0 < args.comp_factor <= 1e3, "in (0, 1000]")
+        check_comp_factor(args.comp_factor, "--comp-factor")
     runtime.run_setup(quiet=True)
     env = runtime.yade_environment()
     common = ["--mix", args.mix, "--preset", args.preset, "--seed", args.seed]

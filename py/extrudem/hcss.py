@@ -68,9 +68,10 @@ def contact_parameters(rheology, core_radius, shell_thickness, density, coordina
     require("coordination", coordination, coordination >= 1, ">= 1")
     require("unloading_ratio", unloading_ratio, unloading_ratio >= 1, ">= 1")
     area = math.pi * core_radius ** 2
-    f_comp = von_mises_comp_force(rheology, core_radius) if max_comp_force is None else max_comp_force
+    von_mises = von_mises_comp_force(rheology, core_radius)
+    f_comp = von_mises if max_comp_force is None else max_comp_force
     require("max_comp_force", f_comp, f_comp > 0, "> 0 N")
-    f_ten = von_mises_comp_force(rheology, core_radius) if max_tensile_force is None else max_tensile_force
+    f_ten = von_mises if max_tensile_force is None else max_tensile_force
     f_0 = rheology.dynamic_yield_stress * area
     require("max_tensile_force", f_ten, f_ten >= f_0, f">= F_0 = tau_0 pi R^2 = {f_0:.4g} N")
     rb = core_radius if bridge_core_radius is None else bridge_core_radius

@@ -41,8 +41,7 @@ def concrete_material(mix, sizes, max_comp_force=None, comp_factor=1.0, **overri
     """
     import yade
 
-    from .validate import require
-    require("comp_factor", comp_factor, 0 < comp_factor <= 1e3, "in (0, 1000]")
+    check_comp_factor(comp_factor)
     mean_core = float(np.mean(sizes.diameters)) / 2
     if max_comp_force is None:
         max_comp_force = comp_factor * starting_comp_force(mix, sizes)
@@ -52,6 +51,12 @@ def concrete_material(mix, sizes, max_comp_force=None, comp_factor=1.0, **overri
                                     max_comp_force=max_comp_force)
     attrs.update(overrides)
     return yade.HcssMat(label=f"concrete-{mix.name}", **attrs)
+
+
+def check_comp_factor(value, name="comp_factor"):
+    """The F_max,comp factor over the von Mises starting value must be in (0, 1000]."""
+    from .validate import require
+    require(name, value, 0 < value <= 1e3, "in (0, 1000]")
 
 
 def starting_comp_force(mix, sizes):
