@@ -85,10 +85,10 @@ def cmd_compare(args):
     from . import data, effects, pipeline, study
     from .validate import ParameterError
     try:
+        pipeline.load(args.data)  # a malformed dataset stops here, before anything is written
         extra = () if args.extra_nozzles.strip() in ("", "none") else tuple(
             int(x) for x in args.extra_nozzles.split(","))
         model = study.Model(args.preset, args.seed, effects.parse(",".join(args.effect)), nozzles=extra)
-        pipeline.load(args.data)  # a malformed dataset stops here, before anything is written
         table, page = pipeline.compare(args.data, model, args.out, workers=args.workers, ledger_path=args.ledger,
                                        runs=args.runs)
     except (data.DataError, ParameterError) as e:

@@ -21,9 +21,9 @@ import numpy as np
 
 from . import mix as mixes
 from . import packing, scanner, scene, walls
+from .observables import BARREL_DIAMETER, NOZZLE_RANGE  # [m], Sec. 2.4
 from .validate import require
 
-BARREL_DIAMETER = 0.050   # [m], Sec. 2.4
 NOZZLES_MM = (15, 20, 25, 30, 35)
 CONVEYOR_GAP = 0.010      # [m] below the outlet
 SAMPLE_PERIOD = 0.1       # [s], the load cell's interval
@@ -58,7 +58,8 @@ def build(omega, mix_name="M1", nozzle_mm=20, preset_name="test", piston_speed=0
     (scene.concrete_material)."""
     from yade import utils
     require("preset", preset_name, preset_name in PRESETS, f"one of {sorted(PRESETS)}")
-    require("nozzle_mm", nozzle_mm, 5 <= nozzle_mm < 1e3 * BARREL_DIAMETER, f"in [5, {1e3 * BARREL_DIAMETER:g}) mm")
+    low, high = (1e3 * d for d in NOZZLE_RANGE)
+    require("nozzle_mm", nozzle_mm, low <= nozzle_mm < high, f"in [{low:g}, {high:g}) mm")
     require("piston_speed", piston_speed, 0 < piston_speed <= 0.2, "in (0, 0.2] m/s")
     require("conveyor_speed", conveyor_speed, 0 <= conveyor_speed <= 0.2, "in [0, 0.2] m/s")
     settings = dict(PRESETS[preset_name], piston_speed=piston_speed, conveyor_speed=conveyor_speed)

@@ -20,9 +20,9 @@ import numpy as np
 
 from . import mix as mixes
 from . import packing, scene, walls
+from .observables import CONE  # ASTM C143 [m]
 from .validate import require
 
-CONE = {"top_diameter": 0.100, "bottom_diameter": 0.200, "height": 0.300}  # ASTM C143 [m]
 LIFT_SPEED = 0.06  # [m/s], paper Sec. 3.3.1
 LIFT_TIME = 5.0    # [s]
 
