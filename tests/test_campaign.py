@@ -31,3 +31,85 @@ def test_a_crashing_job_is_reported_and_leaves_no_result(tmp_path):
     assert outcomes[0].status == "failed" and "exit 3" in outcomes[0].message and "boom at step 7" in outcomes[0].message
     assert not crash.done() and good.done()
     assert not list((tmp_path / "crash").glob("*.part"))
+
+
+# A job that notes each start in a shared log, sleeps, then writes its result atomically.
+COUNTED = ("import os, sys, time, pathlib; from extrudem import results; out = pathlib.Path(sys.argv[1]);"
+           " open(out.parent / 'starts.log', 'a').write(out.name + ' ' + str(os.getpid()) + '\\n');"
+           " time.sleep(float(sys.argv[2])); results.write_json(out / 'r.json', {'pid': os.getpid()})")
+CAMPAIGN = ("import sys, os; sys.path.insert(0, {py!r}); from extrudem import campaign;"
+            " jobs = [campaign.Job(n, '', [], os.path.join({root!r}, n), 'r.json',"
+            " argv=[{exe!r}, '-c', {code!r}, os.path.join({root!r}, n), s]) for n, s in {jobs!r}];"
+            " campaign.run(jobs, workers=1, env=dict(os.environ), progress=print)")
+
+
+def _campaign_process(tmp_path, jobs):
+    import subprocess
+    from extrudem import runtime
+    code = CAMPAIGN.format(py=str(runtime.ROOT / "py"), root=str(tmp_path), exe=PY, code=COUNTED, jobs=jobs)
+    return subprocess.Popen([PY, "-c", code], stdout=subprocess.PIPE, text=True)
+
+
+def _alive(pid):
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    status = open(f"/proc/{pid}/stat").read().split()[2]
+    return status != "Z"
+
+
+def test_a_killed_campaign_resumes_without_repeating_a_finished_run(tmp_path):
+    import signal
+    jobs = [("first", 0.2), ("second", 30.0), ("third", 0.2)]
+    proc = _campaign_process(tmp_path, jobs)
+    starts = tmp_path / "starts.log"
+    deadline = time.time() + 30
+    while not (starts.is_file() and "second" in starts.read_text()):
+        assert time.time() < deadline and proc.poll() is None
+        time.sleep(0.05)
+    orphan = int(starts.read_text().split("second ")[1].split()[0])
+    proc.send_signal(signal.SIGKILL)  # the campaign dies mid-run, as under `kill -9`
+    proc.wait()
+    time.sleep(0.5)
+    assert not _alive(orphan)  # its running job died with it: nothing writes on behind the rerun's back
+    assert (tmp_path / "first" / "r.json").is_file() and not (tmp_path / "second" / "r.json").exists()
+    assert not list(tmp_path.rglob("*.part"))
+    first = (tmp_path / "first" / "r.json").read_text()
+
+    jobs = [("first", 0.2), ("second", 0.2), ("third", 0.2)]
+    out = _campaign_process(tmp_path, jobs).communicate(timeout=60)[0]
+    assert "first: skipped" in out and "second: done" in out and "third: done" in out
+    assert (tmp_path / "first" / "r.json").read_text() == first  # kept, not rerun
+    names = [line.split()[0] for line in starts.read_text().splitlines()]
+    assert names == ["first", "second", "second", "third"]  # finished before the kill: 1, repeated after: 0
+
+
+def test_two_campaigns_on_one_job_run_it_once(tmp_path):
+    a = _campaign_process(tmp_path, [("shared", 1.5)])
+    time.sleep(0.3)
+    b = _campaign_process(tmp_path, [("shared", 1.5)])
+    out_a, out_b = a.communicate(timeout=60)[0], b.communicate(timeout=60)[0]
+    assert sorted([out_a.split(": ")[1].split()[0], out_b.split(": ")[1].split()[0]]) == ["done", "skipped"]
+    assert len((tmp_path / "starts.log").read_text().splitlines()) == 1
+
+
+def test_a_second_command_on_a_busy_folder_is_refused_naming_the_lock(tmp_path):
+    import subprocess
+
+    import pytest
+    from extrudem import results, runtime
+    holder = subprocess.Popen([PY, "-c", "import sys, time; sys.path.insert(0, sys.argv[1]); from extrudem import results;"
+                               " cm = results.exclusive([sys.argv[2]], 'extrudem compare'); cm.__enter__();"
+                               " print('held', flush=True); time.sleep(30)", str(runtime.ROOT / "py"), str(tmp_path)],
+                              stdout=subprocess.PIPE, text=True)
+    assert holder.stdout.readline().strip() == "held"
+    with pytest.raises(results.FolderBusy, match=rf"{tmp_path} is in use by 'extrudem compare' \(pid {holder.pid}\) "
+                                                 rf"\(lock {tmp_path}/.extrudem.lock\)"):
+        with results.exclusive([tmp_path], "extrudem compare"):
+            pass
+    holder.kill()
+    holder.wait()
+    with results.exclusive([tmp_path, tmp_path / "."], "extrudem compare"):  # the kernel freed a killed holder's lock
+        with results.exclusive([tmp_path], "extrudem compare"):  # and the same process may nest
+            pass

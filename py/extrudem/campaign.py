@@ -2,8 +2,12 @@
 
 A job is finished when its result file exists; scenario scripts write results atomically (a crash
 leaves none), so a rerun skips what is done and redoes only what is missing. Each job's output goes
-to ``<out>/log.txt``.
+to ``<out>/log.txt``. A job's process dies with the campaign (Linux's parent-death signal, through
+util-linux's setpriv), so a killed campaign leaves no run writing on behind its back; while it runs, a
+job holds ``<out>/.job.lock``, and another campaign reaching the same job waits for it, then skips it.
 """
+import fcntl
+import shutil
 import subprocess
 import time
 from concurrent.futures import ThreadPoolExecutor
@@ -35,11 +39,31 @@ class Outcome:
     message: str = ""
 
 
+class CampaignError(RuntimeError):
+    """Some jobs failed (the others ran): ``failed`` holds their outcomes."""
+
+    def __init__(self, failed, note=""):
+        self.failed = failed
+        super().__init__(f"{len(failed)} run(s) failed{note}:\n" + "\n".join(o.message for o in failed))
+
+
+# the job's process gets SIGKILL when the thread that started it dies (a killed campaign)
+DIE_WITH_CAMPAIGN = ["setpriv", "--pdeathsig", "KILL", "--"] if shutil.which("setpriv") else []
+
+
 def run_job(job, env=None, timeout=None):
     if job.done():
         return Outcome(job, "skipped", 0.0)
     Path(job.out).mkdir(parents=True, exist_ok=True)
-    argv = job.argv or runtime.yade_command("-n", "-x", job.script, *job.args)
+    with open(Path(job.out) / ".job.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)  # another campaign running this job: wait for it
+        if job.done():
+            return Outcome(job, "skipped", 0.0)
+        return _run_locked(job, env, timeout)
+
+
+def _run_locked(job, env, timeout):
+    argv = DIE_WITH_CAMPAIGN + list(job.argv or runtime.yade_command("-n", "-x", job.script, *job.args))
     t0 = time.time()
     with open(Path(job.out) / "log.txt", "w") as log:
         try:

@@ -235,12 +235,17 @@ def build_parser():
 
 
 def main(argv=None):
+    from .campaign import CampaignError
+    from .results import FolderBusy
     args = build_parser().parse_args(argv)
     try:
         return args.func(args) or 0
-    except (runtime.SetupError, ValueError) as e:  # bad input or set-up: one clear line, no traceback
+    except (runtime.SetupError, ValueError, FolderBusy) as e:  # bad input, set-up, a busy folder: refused, one line
         print(f"extrudem: {e}", file=sys.stderr)
         return 2
+    except CampaignError as e:  # runs failed (the others finished and are kept): each job with its log's end
+        print(f"extrudem {args.command}: {e}", file=sys.stderr)
+        return 1
 
 
 if __name__ == "__main__":

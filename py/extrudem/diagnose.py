@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import diagnosis, effects, ledger, mix, pipeline, study
+from . import diagnosis, effects, ledger, mix, pipeline, results, study
 from .results import write_json
 
 REFINE_TOLERANCE = 0.05
@@ -99,6 +99,11 @@ def diagnose_many(cases, preset, seed=1, scatter_seeds=(3, 4), workers=2, progre
     t0 = time.time()
     cases = [Case(d, o, preset, seed) for d, o in cases]
     runs = cases[0].out if runs is None else Path(runs).resolve()
+    with results.exclusive([runs] + [c.out for c in cases], "extrudem diagnose"):
+        return _diagnose(cases, runs, t0, seed, scatter_seeds, workers, progress, tolerance, refine, candidates)
+
+
+def _diagnose(cases, runs, t0, seed, scatter_seeds, workers, progress, tolerance, refine, candidates):
     catalogue = probes()
     names = sorted(candidates or catalogue)
 

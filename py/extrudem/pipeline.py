@@ -8,7 +8,7 @@ import time
 from pathlib import Path
 
 from . import compare as comparison
-from . import data, mix, report, study
+from . import data, mix, report, results, study
 
 
 def load(data_dir):
@@ -21,25 +21,31 @@ def compare(data_dir, model, out, workers=2, progress=print, tolerance=0.1, runs
     """Run what ``data_dir`` needs for ``model`` (a study.Model), compare, write the report into
     ``out``. Runs go under ``runs`` (default ``out``). With ``ledger_path`` the version joins that ledger
     (χ² over the continuous observations with the measurement's uncertainty, or ``tolerance`` × value).
-    Returns (comparison DataFrame, path of report.html)."""
+    Returns (comparison DataFrame, path of report.html). Refuses (results.FolderBusy) while another command
+    writes into ``out`` or ``runs``."""
     observations, reference, mixes = load(data_dir)
-    data_dir = Path(data_dir).resolve()
     runs = out if runs is None else runs
+    with results.exclusive([out, runs], "extrudem compare"):
+        return _compare(observations, reference, mixes, Path(data_dir).resolve(), model, out, workers, progress,
+                        tolerance, runs, ledger_path)
+
+
+def _compare(observations, reference, mixes, data_dir, model, out, workers, progress, tolerance, runs, ledger_path):
     if not model.inputs:  # the run folders name the dataset's model inputs, so runs are shared only where valid
         model = dataclasses.replace(model, inputs=mix.inputs_digest(data_dir))
     t0 = time.time()
     study.run(observations, model, runs, data_dir, workers=workers, progress=progress)
-    results = study.load(observations, model, runs)
-    table = comparison.compare(observations, study.predictor(results), tolerance)
+    finished = study.load(observations, model, runs)
+    table = comparison.compare(observations, study.predictor(finished), tolerance)
     seconds = time.time() - t0
     factors = ", ".join(f"{m} {c['comp_factor']:.3g} (F_max,comp {c['max_comp_force_N']:.3g} N)"
-                        for m, c in sorted(results.calibration.items()))
+                        for m, c in sorted(finished.calibration.items()))
     text = (f"preset {model.preset}, packing seed {model.seed}, effects: {model.effects_text or 'none'}; "
             f"piston {model.piston_speed} m/s, conveyor {model.conveyor_speed} m/s; calibrated F_max,comp factor "
             f"per mix: {factors}; runs and comparison took {seconds:.0f} s (finished runs reused).")
-    page = report.write(out, table, observations, reference, results, mixes, text, model.piston_speed)
+    page = report.write(out, table, observations, reference, finished, mixes, text, model.piston_speed)
     if ledger_path:
-        record_version(ledger_path, observations, study.predictor(results), model, data_dir, tolerance)
+        record_version(ledger_path, observations, study.predictor(finished), model, data_dir, tolerance)
     return table, page
 
 

@@ -90,9 +90,15 @@ def comp_factor(model, out, mix):
     return read_json(model.folder(out) / f"calibration-{mix}" / "calibration.json")["comp_factor"]
 
 
+def calibrated(model, out, mix):
+    return (model.folder(out) / f"calibration-{mix}" / "calibration.json").is_file()
+
+
 def test_jobs(observations, model, out, data_dir):
-    """The slump and extrusion runs; the calibrations must be finished."""
+    """The slump and extrusion runs of the mixes whose calibration is finished."""
     slumps, nozzles = needed(observations, model.nozzles)
+    slumps = [m for m in slumps if calibrated(model, out, m)]
+    nozzles = {m: d for m, d in nozzles.items() if calibrated(model, out, m)}
     root = model.folder(out) / model.tag
     extra = (["--effects", model.effects_text] if model.effects else []) + ["--packings", model.folder(out) / "packings"]
     jobs = []
@@ -124,7 +130,7 @@ def _distinct(jobs):
 
 
 def run(observations, model, out, data_dir, workers=2, progress=print):
-    """Calibrations, then the tests; returns the outcomes. Raises RuntimeError naming failed runs."""
+    """Calibrations, then the tests; returns the outcomes. Raises campaign.CampaignError naming failed runs."""
     return run_many(observations, [model], out, data_dir, workers, progress)
 
 
@@ -136,16 +142,19 @@ def run_many(observations, models, out, data_dir, workers=2, progress=print):
 
 def run_sets(sets, out, workers=2, progress=print):
     """``run_many`` for [(observations, model, data_dir)]: several datasets' runs in one batch. Runs of the
-    same folder are made once, so the datasets must share the model's inputs (``Model.inputs`` tells)."""
-    outcomes = []
-    for jobs in (lambda: [j for obs, m, d in sets for j in calibration_jobs(obs, m, out, d)],
-                 lambda: [j for obs, m, d in sets for j in test_jobs(obs, m, out, d)]):
-        batch = campaign.run(_distinct(jobs()), workers=workers, progress=progress)
-        outcomes += batch
-        failed = [o for o in batch if o.status == "failed"]
-        if failed:
-            raise RuntimeError("runs failed:\n" + "\n".join(o.message for o in failed))
-    return outcomes
+    same folder are made once, so the datasets must share the model's inputs (``Model.inputs`` tells).
+    A failed run stops nothing else: the tests of the mixes whose calibration finished all run, then
+    campaign.CampaignError names every failure."""
+    calibrations = campaign.run(_distinct([j for obs, m, d in sets for j in calibration_jobs(obs, m, out, d)]),
+                                workers=workers, progress=progress)
+    tests = campaign.run(_distinct([j for obs, m, d in sets for j in test_jobs(obs, m, out, d)]),
+                         workers=workers, progress=progress)
+    failed = [o for o in calibrations + tests if o.status == "failed"]
+    if failed:
+        uncalibrated = len(failed) - sum(o.status == "failed" for o in tests)
+        raise campaign.CampaignError(failed, f"; the tests of the {uncalibrated} uncalibrated mix(es) did not start"
+                                     if uncalibrated else "")
+    return calibrations + tests
 
 
 @dataclass

@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import data, study
+from . import data, results, study
 from .results import write_atomic
 from .validate import require
 
@@ -109,8 +109,9 @@ def synth_many(cases, noise, seed, preset="test", work=None, workers=2, progress
     from .mix import inputs_digest
     inputs = inputs_digest(data.BUNDLED)  # the paper's mixes and rheology: the runs diagnose makes of our datasets
     models = [study.Model(preset, seed, spec, nozzles=(), inputs=inputs) for spec, _, _ in jobs]
-    study.run_many(observations, models, work, data.BUNDLED, workers=workers, progress=progress)
-    return [_write(observations, model, out, key, work, noise, seed) for model, (_, out, key) in zip(models, jobs)]
+    with results.exclusive([work], "extrudem synth"):
+        study.run_many(observations, models, work, data.BUNDLED, workers=workers, progress=progress)
+        return [_write(observations, model, out, key, work, noise, seed) for model, (_, out, key) in zip(models, jobs)]
 
 
 def _write(observations, model, out, key, work, noise, seed):
