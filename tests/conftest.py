@@ -27,3 +27,20 @@ def O():
     yade.O.reset()
     yield yade.O
     yade.O.reset()
+
+
+@pytest.fixture
+def m3_dataset(tmp_path):
+    """A dataset of the paper's M3 with one extrusion force (35 mm outlet, at 1 s): a `test`-preset campaign of
+    one calibration and one extrusion, for the tests of how campaigns run (not of what they find)."""
+    from extrudem import data
+    folder = tmp_path / "m3-data"
+    folder.mkdir()
+    lines = (data.BUNDLED / "observations.csv").read_text().splitlines(keepends=True)
+    rows = lines[:1] + [r for r in lines[1:] if r.split(",")[:2] in ([q, "M3"] for q in data.RHEOMETER)]
+    rows.append("extrusion_force,M3,35,1.0,10,N,1,,made up for a campaign test,\n")
+    (folder / "observations.csv").write_text("".join(rows))
+    mixes = (data.BUNDLED / "mixes.csv").read_text().splitlines(keepends=True)
+    (folder / "mixes.csv").write_text(mixes[0] + "".join(m for m in mixes if m.startswith("M3,")))
+    data.load_dataset(folder)
+    return folder

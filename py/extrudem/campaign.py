@@ -1,4 +1,7 @@
-"""Run many simulations on the local cores: each a YADE scenario script in its own process.
+"""Run many simulations: each a YADE scenario script in its own process, on the local cores (a pool of
+``workers`` processes) or on a Dask cluster (``scheduler``: its address; ``$EXTRUDEM_SCHEDULER`` by default),
+one run per worker thread at one OpenMP thread. Dask's workers need this checkout, built, at the same path
+and the run folders on a shared file system (docs/cluster.md).
 
 A job is finished when its result file exists; scenario scripts write results atomically (a crash
 leaves none), so a rerun skips what is done and redoes only what is missing. Each job's output goes
@@ -7,10 +10,13 @@ util-linux's setpriv), so a killed campaign leaves no run writing on behind its 
 job holds ``<out>/.job.lock``, and another campaign reaching the same job waits for it, then skips it.
 """
 import fcntl
+import os
 import shutil
 import subprocess
+import sys
 import time
-from concurrent.futures import ThreadPoolExecutor
+import uuid
+from concurrent.futures import ThreadPoolExecutor, as_completed
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -26,6 +32,7 @@ class Job:
     out: str               # result folder
     result: str            # file name of the result inside ``out``
     argv: list = field(default=None)  # the full command; default: YADE with our plugin on ``script``
+    estimate: float = 60.0  # [s] of wall time at one thread, for the time left
 
     def done(self):
         return (Path(self.out) / self.result).is_file()
@@ -78,17 +85,91 @@ def _run_locked(job, env, timeout):
     return Outcome(job, "failed", seconds, f"{job.name}: exit {rc}, no {job.result}; end of {job.out}/log.txt:\n{tail}")
 
 
-def run(jobs, workers=2, env=None, timeout=None, progress=print):
-    """Run ``jobs`` with ``workers`` processes at a time; returns the outcomes in the jobs' order."""
+def run(jobs, workers=2, env=None, timeout=None, progress=print, scheduler=None):
+    """Run ``jobs``, ``workers`` processes at a time or on the Dask cluster at ``scheduler``; returns the
+    outcomes in the jobs' order. ``progress`` gets a line per finished job; a terminal also shows a bar with
+    the runs done, running and failed and the time left."""
     require("workers", workers, workers >= 1, ">= 1")
     names = [j.name for j in jobs]
     require("jobs", names, len(set(names)) == len(names), "uniquely named")
+    scheduler = scheduler or os.environ.get("EXTRUDEM_SCHEDULER") or None
+    if scheduler:
+        return _run_dask(jobs, scheduler, env, timeout, progress)
     with ThreadPoolExecutor(max_workers=workers) as pool:
-        futures = [pool.submit(run_job, j, env, timeout) for j in jobs]
-        outcomes = []
-        for f in futures:
+        futures = {pool.submit(run_job, j, env, timeout): k for k, j in enumerate(jobs)}
+        return _collect(jobs, futures, as_completed(futures), workers, progress)
+
+
+def _pinned(job, env, timeout):
+    """A Dask task: one YADE run at one OpenMP thread, in the worker's own environment unless given one."""
+    env = dict(env if env is not None else runtime.yade_environment())
+    env["OMP_NUM_THREADS"] = "1"
+    return run_job(job, env, timeout)
+
+
+def _run_dask(jobs, address, env, timeout, progress):
+    from distributed import Client
+    from distributed import as_completed as finished
+    with Client(address, set_as_default=False) as client:
+        slots = sum(client.nthreads().values())
+        link = client.dashboard_link if "dashboard" in client.scheduler_info().get("services", {}) else None
+        if progress:
+            progress(f"[campaign] Dask scheduler {address}: {len(client.nthreads())} worker(s), {slots} run(s) at "
+                     f"once; dashboard {link or 'off'}")
+        tag = uuid.uuid4().hex[:8]  # a task of this campaign, not one of another campaign's with the same name
+        futures = {client.submit(_pinned, j, env, timeout, key=f"extrudem-{tag}-{k}", pure=False): k
+                   for k, j in enumerate(jobs)}
+        return _collect(jobs, futures, finished(list(futures)), max(slots, 1), progress)
+
+
+def _collect(jobs, futures, finishing, slots, progress):
+    """Outcomes in the jobs' order, reporting each as it finishes."""
+    outcomes = [None] * len(jobs)
+    with _Bar(jobs, slots) as bar:
+        for f in finishing:
             o = f.result()
+            outcomes[futures[f]] = o
+            bar.finished(o)
             if progress:
                 progress(f"[campaign] {o.job.name}: {o.status} ({o.seconds:.0f} s)")
-            outcomes.append(o)
     return outcomes
+
+
+class _Bar:
+    """tqdm on a terminal's stderr: runs done / running / failed, and the time left from the jobs' estimates,
+    corrected by how long the finished ones took against theirs."""
+
+    def __init__(self, jobs, slots):
+        from tqdm import tqdm
+        self.slots, self.todo = slots, [j for j in jobs if not j.done()]
+        self.left = {id(j): j.estimate for j in self.todo}
+        self.spent = self.planned = 0.0
+        self.counts = {"done": 0, "failed": 0, "skipped": len(jobs) - len(self.todo)}
+        self.bar = tqdm(total=len(jobs), initial=self.counts["skipped"], unit="run", file=sys.stderr,
+                        disable=None if sys.stderr.isatty() else True, bar_format="{l_bar}{bar}| {n}/{total} {postfix}")
+        self._show()
+
+    def finished(self, outcome):
+        if outcome.status == "skipped" and id(outcome.job) not in self.left:
+            return
+        self.counts[outcome.status] += 1
+        planned = self.left.pop(id(outcome.job), 0.0)
+        if outcome.status == "done":
+            self.spent, self.planned = self.spent + outcome.seconds, self.planned + planned
+        self.bar.update(1)
+        self._show()
+
+    def time_left(self):
+        pace = self.spent / self.planned if self.planned else 1.0
+        return pace * sum(self.left.values()) / self.slots
+
+    def _show(self):
+        running = min(self.slots, len(self.left))
+        self.bar.set_postfix_str(f"done {self.counts['done']}, running {running}, failed {self.counts['failed']}, "
+                                 f"skipped {self.counts['skipped']}, about {self.time_left() / 60:.0f} min left")
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.bar.close()

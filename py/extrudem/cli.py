@@ -89,11 +89,14 @@ def cmd_compare(args):
         extra = () if args.extra_nozzles.strip() in ("", "none") else tuple(
             int(x) for x in args.extra_nozzles.split(","))
         model = study.Model(args.preset, args.seed, effects.parse(",".join(args.effect)), nozzles=extra)
-        table, page = pipeline.compare(args.data, model, args.out, workers=args.workers, ledger_path=args.ledger,
-                                       runs=args.runs)
+        outcome = pipeline.compare(args.data, model, args.out, workers=args.workers, ledger_path=args.ledger,
+                                   runs=args.runs, scheduler=args.scheduler, dry_run=args.dry_run)
     except (data.DataError, ParameterError) as e:
         print(f"extrudem compare: {e}", file=sys.stderr)
         return 2
+    if args.dry_run:
+        return _print_plan("compare", outcome, args)
+    table, page = outcome
     done = table.dropna(subset=["residual"])
     print(f"{int(done.fails.sum())} of {len(done)} observations fail beyond their measurement uncertainty "
           f"(a ledger beside a diagnosis counts the packing scatter too); report: {page}")
@@ -106,11 +109,14 @@ def cmd_synth(args):
     from .validate import ParameterError
     try:
         spec = effects.parse(",".join(args.effect))
-        out, key = synth.synth(spec, args.noise, args.seed, args.out, preset=args.preset, key=args.key,
-                               workers=args.workers)
+        outcome = synth.synth_many([(spec, args.out, args.key)], args.noise, args.seed, preset=args.preset,
+                                   workers=args.workers, scheduler=args.scheduler, dry_run=args.dry_run)
     except ParameterError as e:
         print(f"extrudem synth: {e}", file=sys.stderr)
         return 2
+    if args.dry_run:
+        return _print_plan("synth", outcome, args)
+    out, key = outcome[0]
     print(f"dataset: {out}\nanswer key (keep it apart): {key}")
     return 0
 
@@ -122,16 +128,31 @@ def cmd_diagnose(args):
     try:
         pipeline.load(args.data)  # a malformed dataset stops here, before anything is written
         s = diagnose.diagnose(args.data, args.preset, args.out, seed=args.seed, scatter_seeds=args.scatter_seed or (3, 4),
-                              refine=args.refine,
-                              workers=args.workers)
+                              refine=args.refine, workers=args.workers, scheduler=args.scheduler, dry_run=args.dry_run)
     except (data.DataError, ParameterError) as e:
         print(f"extrudem diagnose: {e}", file=sys.stderr)
         return 2
+    if args.dry_run:
+        return _print_plan("diagnose", s, args, then=f"then up to {args.refine} confirmation run set(s) (--refine), "
+                                                      "and the comparison rerun with the winner")
     print(s["verdict"])
     for v in s["versions"]:
         print(f"  {v['version']}: reduced chi2 {v['reduced_chi2']:.2f}, mean relative error "
               f"{v['mean_relative_error']:.1%}, {v['failing']} failing")
     print(f"report: {args.out}/diagnosis.html ({s['seconds']:.0f} s)")
+    return 0
+
+
+def _print_plan(command, rows, args, then=""):
+    """--dry-run: the jobs, which are done, and the time left from the preset's estimates."""
+    from .study import ESTIMATE_S
+    todo = [j for j, state in rows if state != "done"]
+    slots = "the Dask cluster's workers" if args.scheduler else f"{args.workers} at once"
+    print(f"extrudem {command} --dry-run: {len(rows)} runs, {len(rows) - len(todo)} done, {len(todo)} to run; "
+          f"about {sum(j.estimate for j in todo) / 60:.1f} min of runs at one thread ({slots}; the `{args.preset}` "
+          f"estimates: {ESTIMATE_S[args.preset]} s)" + (f"; {then}" if then else ""))
+    for job, state in rows:
+        print(f"  {state:<22} {job.name:<40} ~{job.estimate:.0f} s  {job.out}")
     return 0
 
 
@@ -142,6 +163,14 @@ def cmd_test(args):
     env["PYTHONDONTWRITEBYTECODE"] = "1"
     os.chdir(runtime.ROOT)
     _exec(argv, env)
+
+
+def _campaign_options(s):
+    s.add_argument("--scheduler", default=os.environ.get("EXTRUDEM_SCHEDULER") or None, metavar="ADDRESS",
+                   help="run on the Dask cluster of this scheduler, e.g. tcp://head:8786 (default: $EXTRUDEM_SCHEDULER; "
+                        "none: --workers local processes). See docs/cluster.md")
+    s.add_argument("--dry-run", action="store_true", help="list the runs it would make, which are done, and their "
+                                                          "estimated time; run nothing")
 
 
 def build_parser():
@@ -194,6 +223,7 @@ def build_parser():
     s.add_argument("--effect", action="append", default=[], metavar="NAME=VALUE",
                    help="switch an effect on (repeatable; NAME.attribute=VALUE for another attribute)")
     s.add_argument("--workers", type=int, default=2, help="simultaneous runs (default: %(default)s, the cores)")
+    _campaign_options(s)
     s.add_argument("--out", default="results/compare", help="report folder (default: %(default)s)")
     s.add_argument("--extra-nozzles", default="15,20,25,30,35", metavar="LIST",
                    help="outlet diameters [mm] extruded for every mix besides the dataset's own (default: %(default)s, "
@@ -212,6 +242,7 @@ def build_parser():
     s.add_argument("--preset", default="quick", help="test, quick or paper (default: %(default)s)")
     s.add_argument("--key", default=None, help="answer key file (default: <out>.answer.json beside the dataset)")
     s.add_argument("--workers", type=int, default=2, help="simultaneous runs (default: %(default)s)")
+    _campaign_options(s)
     s.add_argument("--out", required=True, help="dataset folder to write")
     s.set_defaults(func=cmd_synth)
 
@@ -222,6 +253,7 @@ def build_parser():
     s.add_argument("--scatter-seed", type=int, action="append", default=None,
                    help="more packing seeds, for the packing scatter (repeatable; default: 3 and 4)")
     s.add_argument("--workers", type=int, default=2, help="simultaneous runs (default: %(default)s)")
+    _campaign_options(s)
     s.add_argument("--refine", type=int, default=1,
                    help="confirmation runs that rejoin the signature and refit (default: %(default)s)")
     s.add_argument("--out", default="results/diagnose", help="report folder (default: %(default)s)")

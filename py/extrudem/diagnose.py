@@ -89,30 +89,42 @@ class Case:
 
 def diagnose(data_dir, preset, out, **options):
     """Diagnose ``data_dir`` at ``preset``; returns the summary dict also written to ``out``/diagnosis.json."""
-    return diagnose_many([(data_dir, out)], preset, **options)[0]
+    summaries = diagnose_many([(data_dir, out)], preset, **options)
+    return summaries if options.get("dry_run") else summaries[0]
 
 
 def diagnose_many(cases, preset, seed=1, scatter_seeds=(3, 4), workers=2, progress=print, tolerance=0.1, refine=2,
-                  candidates=None, runs=None):
+                  candidates=None, runs=None, scheduler=None, dry_run=False):
     """Diagnose several datasets [(data_dir, out)], their runs batched together (and shared where the datasets
     share the model's inputs). Runs go under ``runs`` (default: the first ``out``). Returns the summaries."""
     t0 = time.time()
     cases = [Case(d, o, preset, seed) for d, o in cases]
     runs = cases[0].out if runs is None else Path(runs).resolve()
+    if dry_run:  # the first batch: what follows depends on what it finds
+        return study.plan([(c.observations, m, c.data_dir) for c, m in _first_batch(cases, scatter_seeds, candidates)],
+                          runs)
     with results.exclusive([runs] + [c.out for c in cases], "extrudem diagnose"):
-        return _diagnose(cases, runs, t0, seed, scatter_seeds, workers, progress, tolerance, refine, candidates)
+        return _diagnose(cases, runs, t0, seed, scatter_seeds, (workers, scheduler), progress, tolerance, refine,
+                         candidates)
 
 
-def _diagnose(cases, runs, t0, seed, scatter_seeds, workers, progress, tolerance, refine, candidates):
+def _first_batch(cases, scatter_seeds, candidates, catalogue=None):
+    """[(case, model)]: the base model at every packing seed, and every candidate's probes."""
+    catalogue = catalogue or probes()
+    probed = [(n, x) for n in sorted(candidates or catalogue) for x in catalogue[n].strengths]
+    return [(c, m) for c in cases for m in [c.model()] + [c.model(x) for x in scatter_seeds] +
+            [c.model(spec=catalogue[n].spec(n, x)) for n, x in probed]]
+
+
+def _diagnose(cases, runs, t0, seed, scatter_seeds, where, progress, tolerance, refine, candidates):
+    """``where``: (local workers, Dask scheduler or None), passed to every campaign."""
     catalogue = probes()
     names = sorted(candidates or catalogue)
 
     def run(pairs):  # [(case, model)] in one batch
-        study.run_sets([(c.observations, m, c.data_dir) for c, m in pairs], runs, workers, progress)
+        study.run_sets([(c.observations, m, c.data_dir) for c, m in pairs], runs, where[0], progress, where[1])
 
-    probed = [(n, x) for n in names for x in catalogue[n].strengths]
-    run([(c, m) for c in cases for m in [c.model()] + [c.model(x) for x in scatter_seeds] +
-         [c.model(spec=catalogue[n].spec(n, x)) for n, x in probed]])
+    run(_first_batch(cases, scatter_seeds, candidates, catalogue))
     for c in cases:
         c.out.mkdir(parents=True, exist_ok=True)
         seeds = [c.predict(c.model(x), runs) for x in [seed, *scatter_seeds]]
@@ -151,10 +163,10 @@ def _diagnose(cases, runs, t0, seed, scatter_seeds, workers, progress, tolerance
                 new = _round(diagnosis.fit_one(c.used, c.p0, c.sigma, c.signatures[e]).strengths[0])
                 if abs(new - done[0]) > REFINE_TOLERANCE * max(abs(done[0]), 1e-12):
                     c.pending = [new]
-    return [_finish(c, catalogue, runs, scatter_seeds, workers, progress, tolerance, time.time() - t0) for c in cases]
+    return [_finish(c, catalogue, runs, scatter_seeds, where, progress, tolerance, time.time() - t0) for c in cases]
 
 
-def _finish(c, catalogue, runs, scatter_seeds, workers, progress, tolerance, seconds):
+def _finish(c, catalogue, runs, scatter_seeds, where, progress, tolerance, seconds):
     """Ledger, comparison reports, diagnosis.html and diagnosis.json of one case."""
     versions = [("base", c.model(), c.p0)]
     if c.confirmed:
@@ -167,7 +179,8 @@ def _finish(c, catalogue, runs, scatter_seeds, workers, progress, tolerance, sec
     reports = {}
     for label, m, _ in versions:
         folder = c.out / ("compare-base" if label == "base" else "compare-" + m.tag)
-        pipeline.compare(c.data_dir, m, folder, workers=workers, progress=progress, tolerance=tolerance, runs=runs)
+        pipeline.compare(c.data_dir, m, folder, workers=where[0], progress=progress, tolerance=tolerance, runs=runs,
+                         scheduler=where[1])
         reports[label] = str(folder / "report.html")
     r = c.ranking
     verdict = r.verdict

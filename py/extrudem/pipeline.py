@@ -17,24 +17,28 @@ def load(data_dir):
     return observations, reference, mix.mixes_from(observations, mix_rows)
 
 
-def compare(data_dir, model, out, workers=2, progress=print, tolerance=0.1, runs=None, ledger_path=None):
+def compare(data_dir, model, out, workers=2, progress=print, tolerance=0.1, runs=None, ledger_path=None,
+            scheduler=None, dry_run=False):
     """Run what ``data_dir`` needs for ``model`` (a study.Model), compare, write the report into
-    ``out``. Runs go under ``runs`` (default ``out``). With ``ledger_path`` the version joins that ledger
+    ``out``. Runs go under ``runs`` (default ``out``), on ``workers`` local processes or the Dask cluster at
+    ``scheduler``. With ``ledger_path`` the version joins that ledger
     (χ² over the continuous observations with the measurement's uncertainty, or ``tolerance`` × value).
     Returns (comparison DataFrame, path of report.html). Refuses (results.FolderBusy) while another command
-    writes into ``out`` or ``runs``."""
+    writes into ``out`` or ``runs``. ``dry_run``: nothing runs or is written; returns study.plan's list."""
     observations, reference, mixes = load(data_dir)
     runs = out if runs is None else runs
+    if dry_run:
+        return study.plan([(observations, with_inputs(model, data_dir), Path(data_dir).resolve())], runs)
     with results.exclusive([out, runs], "extrudem compare"):
         return _compare(observations, reference, mixes, Path(data_dir).resolve(), model, out, workers, progress,
-                        tolerance, runs, ledger_path)
+                        tolerance, runs, ledger_path, scheduler)
 
 
-def _compare(observations, reference, mixes, data_dir, model, out, workers, progress, tolerance, runs, ledger_path):
-    if not model.inputs:  # the run folders name the dataset's model inputs, so runs are shared only where valid
-        model = dataclasses.replace(model, inputs=mix.inputs_digest(data_dir))
+def _compare(observations, reference, mixes, data_dir, model, out, workers, progress, tolerance, runs, ledger_path,
+             scheduler):
+    model = with_inputs(model, data_dir)
     t0 = time.time()
-    study.run(observations, model, runs, data_dir, workers=workers, progress=progress)
+    study.run(observations, model, runs, data_dir, workers=workers, progress=progress, scheduler=scheduler)
     finished = study.load(observations, model, runs)
     table = comparison.compare(observations, study.predictor(finished), tolerance)
     seconds = time.time() - t0
@@ -47,6 +51,11 @@ def _compare(observations, reference, mixes, data_dir, model, out, workers, prog
     if ledger_path:
         record_version(ledger_path, observations, study.predictor(finished), model, data_dir, tolerance)
     return table, page
+
+
+def with_inputs(model, data_dir):
+    """``model`` naming the dataset's model inputs: its run folders are then shared only where that is valid."""
+    return model if model.inputs else dataclasses.replace(model, inputs=mix.inputs_digest(data_dir))
 
 
 def record_version(ledger_path, observations, predict, model, data_dir, tolerance=0.1):

@@ -64,17 +64,26 @@ def starting_comp_force(mix, sizes):
     return hcss.von_mises_comp_force(mix.rheology, float(np.mean(sizes.diameters)) / 2)
 
 
-class Watchdog:
-    """Stops a run that blows up (non-finite or runaway energy) with a clear message; prints progress."""
+CHECK_STEPS = 200  # steps between two watchdog checks while settling
 
-    def __init__(self, name, every_s=10.0, stream=sys.stderr):
-        self.name, self.every, self.stream = name, every_s, stream
+
+class Watchdog:
+    """Stops a run that blows up (non-finite or runaway energy) with a clear message at its next check (every
+    CHECK_STEPS while settling, every 500 steps of a slump's lift, every load-cell sample of an extrusion);
+    prints progress. ``max_kinetic`` [J]: far beyond any of our set-ups (a kilogram-scale specimen at
+    1000 m/s holds 5e5 J; gravity gives it a few m/s)."""
+
+    def __init__(self, name, every_s=10.0, stream=sys.stderr, max_kinetic=1e6):
+        self.name, self.every, self.stream, self.max_kinetic = name, every_s, stream, max_kinetic
         self.start = self.last = time.time()
+
+    def sane(self, kinetic):
+        return math.isfinite(kinetic) and kinetic <= self.max_kinetic
 
     def check(self, omega, extra=""):
         from yade import utils
         kinetic = utils.kineticEnergy()
-        if not math.isfinite(kinetic) or kinetic > 1e6:
+        if not self.sane(kinetic):
             raise RuntimeError(f"{self.name}: the run blew up at t={omega.time:.4g} s, step {omega.iter} "
                                f"(kinetic energy {kinetic:.3g} J); reduce the time step")
         now = time.time()
@@ -121,7 +130,7 @@ def advance(omega, steps):
         omega.step()
 
 
-def settle(omega, watchdog, tolerance, max_time, chunk=200):
+def settle(omega, watchdog, tolerance, max_time, chunk=CHECK_STEPS):
     """Run until YADE's mean unbalanced-force ratio is below ``tolerance`` or ``max_time`` [s] passed."""
     from yade import utils
     t_end = omega.time + max_time

@@ -77,12 +77,20 @@ def _common(model, mix, data_dir):
     return ["--mix", mix, "--preset", model.preset, "--seed", model.seed, "--data", str(data_dir)]
 
 
+# Wall time of one run at one thread on the project's 2-core machine [s] (README: `test` and `quick` measured,
+# `paper` estimated from the cost per particle and step): the time left in progress bars and --dry-run.
+ESTIMATE_S = {"test": {"calibration": 20, "slump": 25, "extrusion": 20},
+              "quick": {"calibration": 100, "slump": 180, "extrusion": 150},
+              "paper": {"calibration": 7200, "slump": 10800, "extrusion": 5100}}
+
+
 def calibration_jobs(observations, model, out, data_dir):
     slumps, nozzles = needed(observations, model.nozzles)
     root = model.folder(out)
     return [campaign.Job(f"calibrate {mix}", _script("calibrate.py"),
                          _common(model, mix, data_dir) + ["--out", root / f"calibration-{mix}"],
-                         str(root / f"calibration-{mix}"), "calibration.json")
+                         str(root / f"calibration-{mix}"), "calibration.json",
+                         estimate=ESTIMATE_S[model.preset]["calibration"])
             for mix in sorted(set(slumps) | set(nozzles))]
 
 
@@ -94,30 +102,44 @@ def calibrated(model, out, mix):
     return (model.folder(out) / f"calibration-{mix}" / "calibration.json").is_file()
 
 
-def test_jobs(observations, model, out, data_dir):
-    """The slump and extrusion runs of the mixes whose calibration is finished."""
+def test_jobs(observations, model, out, data_dir, planning=False):
+    """The slump and extrusion runs of the mixes whose calibration is finished (``planning``: of every mix, the
+    factor of an unfinished calibration written "<calibrated>")."""
     slumps, nozzles = needed(observations, model.nozzles)
-    slumps = [m for m in slumps if calibrated(model, out, m)]
-    nozzles = {m: d for m, d in nozzles.items() if calibrated(model, out, m)}
+    if not planning:
+        slumps = [m for m in slumps if calibrated(model, out, m)]
+        nozzles = {m: d for m, d in nozzles.items() if calibrated(model, out, m)}
+
+    def factor(mix):
+        return comp_factor(model, out, mix) if calibrated(model, out, mix) else "<calibrated>"
     root = model.folder(out) / model.tag
     extra = (["--effects", model.effects_text] if model.effects else []) + ["--packings", model.folder(out) / "packings"]
+    cost = ESTIMATE_S[model.preset]
     jobs = []
     for mix in slumps:
         folder = root / f"slump-{mix}"
         jobs.append(campaign.Job(f"slump {mix} {model.tag}", _script("slump.py"),
-                                 _common(model, mix, data_dir) + ["--comp-factor", comp_factor(model, out, mix),
-                                                                  "--out", folder] + extra,
-                                 str(folder), "slump.json"))
+                                 _common(model, mix, data_dir) + ["--comp-factor", factor(mix), "--out", folder] + extra,
+                                 str(folder), "slump.json", estimate=cost["slump"]))
     for mix in sorted(nozzles):
         for d in sorted(nozzles[mix]):
             folder = root / f"extrude-{mix}-D{d}"
             jobs.append(campaign.Job(f"extrude {mix} D{d} {model.tag}", _script("extrude.py"),
-                                     _common(model, mix, data_dir) + ["--nozzle", d, "--comp-factor",
-                                                                      comp_factor(model, out, mix), "--piston-speed",
-                                                                      model.piston_speed, "--conveyor-speed",
-                                                                      model.conveyor_speed, "--out", folder] + extra,
-                                     str(folder), "extrusion.json"))
+                                     _common(model, mix, data_dir) + ["--nozzle", d, "--comp-factor", factor(mix),
+                                                                      "--piston-speed", model.piston_speed,
+                                                                      "--conveyor-speed", model.conveyor_speed,
+                                                                      "--out", folder] + extra,
+                                     str(folder), "extrusion.json", estimate=cost["extrusion"]))
     return jobs
+
+
+def plan(sets, out):
+    """What ``run_sets(sets, out)`` would run, without running anything: [(job, state)], state "done", "to run"
+    or "after its calibration"."""
+    calibrations = _distinct([j for obs, m, d in sets for j in calibration_jobs(obs, m, out, d)])
+    tests = _distinct([j for obs, m, d in sets for j in test_jobs(obs, m, out, d, planning=True)])
+    return [(j, "done" if j.done() else "after its calibration" if "<calibrated>" in j.args else "to run")
+            for j in calibrations + tests]
 
 
 def _distinct(jobs):
@@ -129,26 +151,26 @@ def _distinct(jobs):
     return jobs
 
 
-def run(observations, model, out, data_dir, workers=2, progress=print):
+def run(observations, model, out, data_dir, workers=2, progress=print, scheduler=None):
     """Calibrations, then the tests; returns the outcomes. Raises campaign.CampaignError naming failed runs."""
-    return run_many(observations, [model], out, data_dir, workers, progress)
+    return run_many(observations, [model], out, data_dir, workers, progress, scheduler)
 
 
-def run_many(observations, models, out, data_dir, workers=2, progress=print):
+def run_many(observations, models, out, data_dir, workers=2, progress=print, scheduler=None):
     """As ``run`` for several model versions at once: their calibrations (shared by versions with the same
     preset and seed), then all their tests in one batch, so the cores stay busy."""
-    return run_sets([(observations, m, data_dir) for m in models], out, workers, progress)
+    return run_sets([(observations, m, data_dir) for m in models], out, workers, progress, scheduler)
 
 
-def run_sets(sets, out, workers=2, progress=print):
+def run_sets(sets, out, workers=2, progress=print, scheduler=None):
     """``run_many`` for [(observations, model, data_dir)]: several datasets' runs in one batch. Runs of the
     same folder are made once, so the datasets must share the model's inputs (``Model.inputs`` tells).
     A failed run stops nothing else: the tests of the mixes whose calibration finished all run, then
-    campaign.CampaignError names every failure."""
+    campaign.CampaignError names every failure. ``scheduler``: a Dask scheduler's address (campaign.run)."""
     calibrations = campaign.run(_distinct([j for obs, m, d in sets for j in calibration_jobs(obs, m, out, d)]),
-                                workers=workers, progress=progress)
+                                workers=workers, progress=progress, scheduler=scheduler)
     tests = campaign.run(_distinct([j for obs, m, d in sets for j in test_jobs(obs, m, out, d)]),
-                         workers=workers, progress=progress)
+                         workers=workers, progress=progress, scheduler=scheduler)
     failed = [o for o in calibrations + tests if o.status == "failed"]
     if failed:
         uncalibrated = len(failed) - sum(o.status == "failed" for o in tests)

@@ -85,15 +85,17 @@ def noisy(values, noise, seed):
     return np.asarray(values, float) * (1.0 + noise * rng.standard_normal(len(values)))
 
 
-def synth(effects_spec, noise, seed, out, preset="test", key=None, work=None, workers=2, progress=print):
+def synth(effects_spec, noise, seed, out, preset="test", key=None, work=None, workers=2, progress=print, scheduler=None):
     """Run the model with ``effects_spec`` ({name: {attribute: value}}) on the design, write the dataset
     into ``out`` (atomically: a temporary folder renamed) and the answer key to ``key``. Returns (out, key)."""
-    return synth_many([(effects_spec, out, key)], noise, seed, preset, work, workers, progress)[0]
+    return synth_many([(effects_spec, out, key)], noise, seed, preset, work, workers, progress, scheduler)[0]
 
 
-def synth_many(cases, noise, seed, preset="test", work=None, workers=2, progress=print):
+def synth_many(cases, noise, seed, preset="test", work=None, workers=2, progress=print, scheduler=None,
+               dry_run=False):
     """Several datasets [(effects_spec, out, key or None)] of one design, their runs in one batch (``work``:
-    default beside the first dataset). Returns [(out, key)]."""
+    default beside the first dataset). Returns [(out, key)]; with ``dry_run`` runs and writes nothing and returns
+    study.plan's list."""
     require("noise", noise, isinstance(noise, (int, float)) and 0 <= noise <= 0.5, "in [0, 0.5] (a fraction)")
     require("seed", seed, isinstance(seed, int) and seed >= 1, "an integer >= 1")
     observations = design(preset)
@@ -109,8 +111,11 @@ def synth_many(cases, noise, seed, preset="test", work=None, workers=2, progress
     from .mix import inputs_digest
     inputs = inputs_digest(data.BUNDLED)  # the paper's mixes and rheology: the runs diagnose makes of our datasets
     models = [study.Model(preset, seed, spec, nozzles=(), inputs=inputs) for spec, _, _ in jobs]
+    if dry_run:
+        return study.plan([(observations, m, data.BUNDLED) for m in models], work)
     with results.exclusive([work], "extrudem synth"):
-        study.run_many(observations, models, work, data.BUNDLED, workers=workers, progress=progress)
+        study.run_many(observations, models, work, data.BUNDLED, workers=workers, progress=progress,
+                       scheduler=scheduler)
         return [_write(observations, model, out, key, work, noise, seed) for model, (_, out, key) in zip(models, jobs)]
 
 
