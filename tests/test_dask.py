@@ -22,8 +22,7 @@ def _spawn(args, log, env):
 @pytest.fixture
 def cluster(tmp_path):
     """(scheduler address, [worker processes]); the workers import extrudem from this checkout."""
-    env = runtime.yade_environment()
-    env["PYTHONPATH"] = f"{runtime.ROOT / 'py'}:{env.get('PYTHONPATH', '')}"
+    env = dict(os.environ, PYTHONPATH=str(runtime.ROOT / "py"))  # each task finds YADE through build/env.sh
     info = tmp_path / "scheduler.json"
     log = open(tmp_path / "dask.log", "w")
     procs = [_spawn(["scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard", "--scheduler-file", info],
@@ -100,18 +99,49 @@ def _physics(path):
 
 
 def _compare(dataset, out, *extra):
-    done = subprocess.run([str(runtime.ROOT / "bin" / "extrudem"), "compare", "--data", str(dataset), "--preset",
-                           "test", "--out", str(out), "--extra-nozzles", "none", *extra],
-                          capture_output=True, text=True, timeout=900)
-    assert done.returncode == 0, done.stdout + done.stderr
-    return done.stdout + done.stderr
+    return subprocess.Popen([str(runtime.ROOT / "bin" / "extrudem"), "compare", "--data", str(dataset), "--preset",
+                             "test", "--out", str(out), "--extra-nozzles", "none", *extra],
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+
+
+def _finish(proc):
+    said = proc.communicate(timeout=900)[0]
+    assert proc.returncode == 0, said
+    return said
+
+
+def _yade_runs_in(folder):
+    """pids of the processes running a scenario with ``folder`` in its command line."""
+    found = []
+    for pid in filter(str.isdigit, os.listdir("/proc")):
+        try:
+            cmdline = open(f"/proc/{pid}/cmdline", "rb").read().split(b"\0")
+        except OSError:
+            continue
+        if any(a.endswith(b".py") and b"scenarios" in a for a in cmdline) and str(folder).encode() in b" ".join(cmdline):
+            found.append(int(pid))
+    return found
 
 
 def test_a_campaign_on_dask_gives_the_local_pools_results_to_the_bit(tmp_path, cluster, m3_dataset):
-    address, _ = cluster
-    said = _compare(m3_dataset, tmp_path / "dask", "--scheduler", address)
+    """The calibration's worker is killed mid-run: the calibration reruns on the other worker, and every number
+    still equals the local pool's."""
+    address, workers = cluster
+    dask = _compare(m3_dataset, tmp_path / "dask", "--scheduler", address)
+    deadline = time.time() + 300
+    while not _yade_runs_in(tmp_path / "dask"):
+        assert dask.poll() is None and time.time() < deadline, dask.stdout.read()
+        time.sleep(0.1)
+    time.sleep(2.0)  # well inside the calibration's ~20 s
+    victim = _worker_of(_yade_runs_in(tmp_path / "dask")[0])
+    assert victim in [w.pid for w in workers]
+    os.kill(victim, signal.SIGKILL)
+    said = _finish(dask)
     assert f"[campaign] Dask scheduler {address}: 2 worker(s), 2 run(s) at once" in said
-    _compare(m3_dataset, tmp_path / "local")
+    assert "[campaign] calibrate M3: done" in said and "[campaign] extrude M3 D35 base: done" in said
+    assert sum(w.poll() is None for w in workers) == 1
+
+    _finish(_compare(m3_dataset, tmp_path / "local"))
     results = sorted(p.relative_to(tmp_path / "local") for p in (tmp_path / "local").rglob("*.json"))
     assert len(results) == 2  # the calibration and the extrusion
     for r in results:

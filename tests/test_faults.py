@@ -28,7 +28,7 @@ def test_a_diverging_run_is_stopped_at_the_next_check_and_the_campaign_goes_on(t
     assert bad.message.startswith("diverges: exit 1, no r.json")
     log = (tmp_path / "diverges" / "log.txt").read_text()
     first = int(re.search(r"first non-physical step (\d+)", log).group(1))
-    stopped = int(re.search(r"diverge: the run blew up at t=\S+ s, step (\d+) \(kinetic energy", log).group(1))
+    stopped = int(re.search(r"diverge: the run blew up at t=\S+ s, step (\d+) \(rms speed", log).group(1))
     assert first <= stopped <= first + scene.CHECK_STEPS  # within one check interval
     assert "the run blew up" in bad.message  # the job's own words reach the campaign's report
 

@@ -119,7 +119,7 @@ def _run_dask(jobs, address, env, timeout, progress):
         tag = uuid.uuid4().hex[:8]  # a task of this campaign, not one of another campaign's with the same name
         futures = {client.submit(_pinned, j, env, timeout, key=f"extrudem-{tag}-{k}", pure=False): k
                    for k, j in enumerate(jobs)}
-        return _collect(jobs, futures, finished(list(futures)), max(slots, 1), progress)
+        return _collect(jobs, futures, finished(list(futures), loop=client.loop), max(slots, 1), progress)
 
 
 def _collect(jobs, futures, finishing, slots, progress):
@@ -127,7 +127,11 @@ def _collect(jobs, futures, finishing, slots, progress):
     outcomes = [None] * len(jobs)
     with _Bar(jobs, slots) as bar:
         for f in finishing:
-            o = f.result()
+            job = jobs[futures[f]]
+            try:
+                o = f.result()
+            except Exception as e:  # the task itself broke (e.g. Dask gave up on a job that killed 3 workers)
+                o = Outcome(job, "failed", 0.0, f"{job.name}: {type(e).__name__}: {e}")
             outcomes[futures[f]] = o
             bar.finished(o)
             if progress:

@@ -68,30 +68,44 @@ CHECK_STEPS = 200  # steps between two watchdog checks while settling
 
 
 class Watchdog:
-    """Stops a run that blows up (non-finite or runaway energy) with a clear message at its next check (every
-    CHECK_STEPS while settling, every 500 steps of a slump's lift, every load-cell sample of an extrusion);
-    prints progress. ``max_kinetic`` [J]: far beyond any of our set-ups (a kilogram-scale specimen at
-    1000 m/s holds 5e5 J; gravity gives it a few m/s)."""
+    """Stops a run that blows up with a clear message at its next check (every CHECK_STEPS while settling, every
+    500 steps of a slump's lift, every load-cell sample of an extrusion); prints progress. Blown up: the
+    particles' rms speed sqrt(2 E_kin / m) is not finite or above ``max_speed`` [m/s]. Nothing in our set-ups
+    moves that fast: the highest particle of a packing cloud falls about 1 m (4.4 m/s), the cone rises at
+    0.06 m/s, the piston moves at 0.015 m/s; a diverging integration passes 20 m/s within a few checks (a
+    settling box at 30 x the stable step reaches 48 m/s rms and stays there, held by the damping, while its
+    kinetic energy, 26 J, is far below any fixed energy limit one could set for a 40 000-particle specimen)."""
 
-    def __init__(self, name, every_s=10.0, stream=sys.stderr, max_kinetic=1e6):
-        self.name, self.every, self.stream, self.max_kinetic = name, every_s, stream, max_kinetic
+    def __init__(self, name, every_s=10.0, stream=sys.stderr, max_speed=20.0):
+        self.name, self.every, self.stream, self.max_speed = name, every_s, stream, max_speed
         self.start = self.last = time.time()
+        self._bodies, self._mass = -1, 0.0
 
-    def sane(self, kinetic):
-        return math.isfinite(kinetic) and kinetic <= self.max_kinetic
+    def rms_speed(self, omega):
+        """sqrt(2 E_kin / m) of the dynamic bodies [m/s] (their mass recounted when bodies come or go)."""
+        from yade import utils
+        if len(omega.bodies) != self._bodies:
+            self._bodies = len(omega.bodies)
+            self._mass = sum(b.state.mass for b in omega.bodies if b is not None and b.dynamic)
+        kinetic = utils.kineticEnergy()
+        if not math.isfinite(kinetic):
+            return kinetic
+        return math.sqrt(2 * max(kinetic, 0.0) / self._mass) if self._mass > 0 else 0.0
+
+    def sane(self, speed):
+        return math.isfinite(speed) and speed <= self.max_speed
 
     def check(self, omega, extra=""):
-        from yade import utils
-        kinetic = utils.kineticEnergy()
-        if not self.sane(kinetic):
-            raise RuntimeError(f"{self.name}: the run blew up at t={omega.time:.4g} s, step {omega.iter} "
-                               f"(kinetic energy {kinetic:.3g} J); reduce the time step")
+        speed = self.rms_speed(omega)
+        if not self.sane(speed):
+            raise RuntimeError(f"{self.name}: the run blew up at t={omega.time:.4g} s, step {omega.iter} (rms speed "
+                               f"{speed:.3g} m/s, above {self.max_speed:g}); reduce the time step")
         now = time.time()
         if now - self.last >= self.every:
             self.last = now
             print(f"[{self.name}] t={omega.time:.3f} s, step {omega.iter}, {now - self.start:.0f} s wall {extra}",
                   file=self.stream, flush=True)
-        return kinetic
+        return speed
 
 
 def inertial_number(omega, ids, height, gravity=9.81):

@@ -1,10 +1,10 @@
 # A settling box of our particles with the time step ``--dt-factor`` times the stable one, through the
 # scenarios' own settle loop and watchdog (YADE script for tests/test_divergence.py). At a large factor the
-# explicit integration diverges; a PyRunner notes the first step whose kinetic energy is no longer finite
-# or beyond the watchdog's limit, so the test can tell how late the watchdog stopped the run.
+# explicit integration diverges; a PyRunner notes the first step whose rms speed is no longer finite or
+# beyond the watchdog's limit, so the test can tell how late the watchdog stopped the run.
 import sys
 
-from yade import O, geom, pack, utils
+from yade import O, geom, pack
 import yade
 
 from extrudem import hcss, results, scene
@@ -23,8 +23,7 @@ watchdog = scene.Watchdog("diverge")
 
 
 def note_first_blow_up():
-    kinetic = utils.kineticEnergy()
-    if not watchdog.sane(kinetic):
+    if not runner.dead and not watchdog.sane(watchdog.rms_speed(O)):
         print(f"first non-physical step {O.iter}", flush=True)
         runner.dead = True
 
@@ -32,4 +31,4 @@ def note_first_blow_up():
 runner = yade.PyRunner(command="note_first_blow_up()", iterPeriod=1)
 O.engines = O.engines + [runner]
 scene.settle(O, watchdog, tolerance=1e-9, max_time=4000 * O.dt, chunk=scene.CHECK_STEPS)
-results.write_json(f"{out}/r.json", {"steps": O.iter, "kinetic_J": utils.kineticEnergy()})
+results.write_json(f"{out}/r.json", {"steps": O.iter, "rms_speed_m_s": watchdog.rms_speed(O)})
