@@ -78,3 +78,8 @@ def test_compare_killed_mid_run_resumes_and_repeats_nothing(tmp_path, m3_dataset
     assert "[campaign] calibrate M3: skipped" in said and "[campaign] extrude M3 D35 base: done" in said
     assert calibration.stat().st_mtime_ns == stamp  # finished before the kill: kept, not rerun
     assert (out / "report.html").is_file()
+
+    planned = subprocess.run([str(runtime.ROOT / "bin" / "extrudem"), "compare", "--data", str(m3_dataset), "--preset",
+                              "test", "--out", str(out), "--extra-nozzles", "none", "--dry-run"],
+                             capture_output=True, text=True, timeout=120).stdout
+    assert "extrudem compare --dry-run: 2 runs, 2 done, 0 to run" in planned

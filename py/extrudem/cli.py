@@ -147,10 +147,12 @@ def _print_plan(command, rows, args, then=""):
     """--dry-run: the jobs, which are done, and the time left from the preset's estimates."""
     from .study import ESTIMATE_S
     todo = [j for j, state in rows if state != "done"]
-    slots = "the Dask cluster's workers" if args.scheduler else f"{args.workers} at once"
+    minutes = sum(j.estimate for j in todo) / 60
+    wall = "on the Dask cluster's workers" if args.scheduler else f"about {minutes / args.workers:.1f} min with " \
+                                                                  f"{args.workers} at once"
     print(f"extrudem {command} --dry-run: {len(rows)} runs, {len(rows) - len(todo)} done, {len(todo)} to run; "
-          f"about {sum(j.estimate for j in todo) / 60:.1f} min of runs at one thread ({slots}; the `{args.preset}` "
-          f"estimates: {ESTIMATE_S[args.preset]} s)" + (f"; {then}" if then else ""))
+          f"{minutes:.1f} min of runs at one thread, {wall} (the `{args.preset}` estimates: "
+          f"{ESTIMATE_S[args.preset]} s)" + (f"; {then}" if then else ""))
     for job, state in rows:
         print(f"  {state:<22} {job.name:<40} ~{job.estimate:.0f} s  {job.out}")
     return 0
