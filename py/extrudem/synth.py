@@ -4,7 +4,9 @@ The dataset folder holds what a laboratory would hand over, in the standard form
 ``mixes.csv`` and ``observations.csv`` with the paper's rheometer rows (the model's inputs) and the
 synthetic slump, slump flow, piston force and extruded mass of a fixed test design. Each synthetic value
 is the model's prediction times (1 + noise·ε), ε standard normal, and states the uncertainty
-noise·|value|. Nothing in the folder names the effects, their strengths or the packing seed: the
+noise·|value|; a noisy reading outside its observable's physical range (extrudem.observables: a spread
+below the cone's base early in the lift, where the model's particles sit inside the cone) is read at the
+range's end, as an instrument would, so the dataset always loads. Nothing in the folder names the effects, their strengths or the packing seed: the
 provenance reads ``synthetic measurement`` and the runs live outside it. The answer key (effects,
 strengths, noise, seed, noise-free values) is written to a separate file, by default beside the folder.
 
@@ -22,6 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from . import data, results, study
+from .observables import OBSERVABLES
 from .results import write_atomic
 from .validate import require
 
@@ -127,7 +130,8 @@ def _write(observations, model, out, key, work, noise, seed):
         if value is None:
             raise RuntimeError(f"synth: the model gave no {o.experiment} for {o.mix} ({note})")
         clean.append(value)
-    measured = noisy(clean, noise, seed)
+    measured = [float(np.clip(v, OBSERVABLES[o.experiment].low, OBSERVABLES[o.experiment].high))
+                for o, v in zip(observations, noisy(clean, noise, seed))]
 
     paper_rows = [r for r in csv.DictReader(open(data.BUNDLED / "observations.csv"))
                   if r["experiment"] in RHEOMETER]
