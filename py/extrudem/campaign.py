@@ -112,14 +112,24 @@ def _run_dask(jobs, address, env, timeout, progress):
     from distributed import as_completed as finished
     with Client(address, set_as_default=False) as client:
         slots = sum(client.nthreads().values())
-        link = client.dashboard_link if "dashboard" in client.scheduler_info().get("services", {}) else None
         if progress:
             progress(f"[campaign] Dask scheduler {address}: {len(client.nthreads())} worker(s), {slots} run(s) at "
-                     f"once; dashboard {link or 'off'}")
+                     f"once; dashboard {_dashboard(client)}")
         tag = uuid.uuid4().hex[:8]  # a task of this campaign, not one of another campaign's with the same name
         futures = {client.submit(_pinned, j, env, timeout, key=f"extrudem-{tag}-{k}", pure=False): k
                    for k, j in enumerate(jobs)}
         return _collect(jobs, futures, finished(list(futures), loop=client.loop), max(slots, 1), progress)
+
+
+def _dashboard(client):
+    """The dashboard's address if it answers: a scheduler without bokeh (Debian 12 has none) still names one,
+    which answers 404."""
+    import urllib.request
+    try:
+        with urllib.request.urlopen(client.dashboard_link, timeout=3) as page:
+            return client.dashboard_link if page.status == 200 else "off"
+    except Exception:  # no dashboard service, refused, 404
+        return "off (the scheduler serves none: it needs bokeh)"
 
 
 def _collect(jobs, futures, finishing, slots, progress):
