@@ -20,7 +20,7 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .observables import MIX_RANGES, NOZZLE_RANGE, OBSERVABLES
+from .observables import MIX_RANGES, NOZZLE_RANGE, OBSERVABLES, RHEOMETER
 
 BUNDLED = Path(__file__).resolve().parents[2] / "data" / "paper"
 
@@ -204,9 +204,6 @@ def load_mixes(path):
             _in_range(values[column], low, high, where, column, "", why, open_low=True, open_high=True)
         out[name] = values | {"provenance": row["provenance"].strip()}
     return out
-
-
-RHEOMETER = ("static_yield_stress", "dynamic_yield_stress", "plastic_viscosity")
 
 
 def load_dataset(folder):

@@ -22,6 +22,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from .hcss import Rheology
+from .observables import RHEOMETER as RHEOLOGY  # the rheometer rows a mix's rheology comes from
 from .validate import require
 
 SIEVES_MM = (4.75, 2.36, 1.18, 0.6, 0.3, 0.15)  # standard sieves below 4.75 mm (ASTM C136 / C33)
@@ -89,7 +90,6 @@ class Mix:
         return v["sand"] / sum(v.values())
 
 
-RHEOLOGY = ("static_yield_stress", "dynamic_yield_stress", "plastic_viscosity")
 
 
 def inputs_digest(data_dir):

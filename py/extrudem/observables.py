@@ -84,6 +84,8 @@ OBSERVABLES = {o.name: o for o in (
     Observable("dynamic_yield_stress", "rheometer", STRESS, 0.0, math.inf, "a yield stress is positive", open_low=True),
     Observable("plastic_viscosity", "rheometer", {"Pa s": 1.0, "Pa·s": 1.0}, 0.0, math.inf, "a viscosity is >= 0"),
 )}
+# the rheometer's quantities, in hcss.Rheology's order: the model's inputs
+RHEOMETER = tuple(name for name, o in OBSERVABLES.items() if o.test == "rheometer")
 
 # mixes.csv: column -> (low, high, why), both open
 MIX_RANGES = {

@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from . import data, results, study
-from .observables import OBSERVABLES
+from .observables import OBSERVABLES, RHEOMETER
 from .results import write_atomic
 from .validate import require
 
@@ -42,7 +42,6 @@ DESIGN = {
     "paper": dict(slumps=("M1", "M2", "M3"), extrusions=(("M1", 20), ("M2", 25), ("M3", 30)),
                   times=(3.0, 6.0, 9.0, 12.0, 15.0)),
 }
-RHEOMETER = ("static_yield_stress", "dynamic_yield_stress", "plastic_viscosity")
 UNIT = {"slump": ("mm", 1e3, 1), "slump_flow": ("mm", 1e3, 1), "extrusion_force": ("N", 1.0, 2),
         "extruded_mass": ("g", 1e3, 2)}  # written unit, factor from SI, decimals
 PROVENANCE = "synthetic measurement"
