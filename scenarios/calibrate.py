@@ -12,7 +12,8 @@ import sys
 
 from yade import O
 
-from extrudem import calibration, results, scenario_io, slump
+from extrudem import calibration, results, scenario_io
+from extrudem.experiments import slump
 
 args = scenario_io.arguments("calibrate.py", dict(mix="M1", preset="test", seed=1, out="results/calibration"), sys.argv[1:])
 if scenario_io.finished(args.out, "calibration.json"):

@@ -11,7 +11,8 @@ import sys
 
 from yade import O
 
-from extrudem import extrusion, results, scenario_io
+from extrudem import results, scenario_io
+from extrudem.experiments import extrusion
 
 args = scenario_io.arguments("extrude.py", dict(mix="M1", nozzle=20, preset="test", seed=1, out="results/extrude", vtk=0,
                                                 piston_speed=0.015, conveyor_speed=0.020), sys.argv[1:])

@@ -13,7 +13,8 @@ import sys
 
 from yade import O
 
-from extrudem import results, scenario_io, slump
+from extrudem import results, scenario_io
+from extrudem.experiments import slump
 
 args = scenario_io.arguments("slump.py", dict(mix="M1", preset="test", seed=1, out="results/slump", vtk=0), sys.argv[1:])
 if scenario_io.finished(args.out, "slump.json"):

@@ -49,11 +49,11 @@ def test_a_slump_at_a_time_is_read_from_the_run_history():
     from extrudem.data import Observation
     run = {"slump_m": 0.15, "slump_flow_m": 0.30,
            "history": {"time_s": [0.0, 0.5, 1.0], "slump_m": [0.0, 0.04, 0.06], "slump_flow_m": [0.2, 0.21, 0.22]}}
-    predict = study.predictor(study.Results({"M3": run}, {}, {}))
+    predict = study.predictor(study.Results({"slump": {("M3",): run}}, {}))
     at = lambda e, t: predict(Observation(e, "M3", math.nan, t, 0.1, math.nan, "", "", ""))
     assert at("slump", math.nan) == (0.15, "")
     assert at("slump", 0.75)[0] == pytest.approx(0.05)
     assert at("slump_flow", 0.25)[0] == pytest.approx(0.205)
     assert at("slump", 2.0)[0] is None
-    old = study.predictor(study.Results({"M3": {"slump_m": 0.15}}, {}, {}))
+    old = study.predictor(study.Results({"slump": {("M3",): {"slump_m": 0.15}}}, {}))
     assert old(Observation("slump", "M3", math.nan, 0.5, 0.1, math.nan, "", "", ""))[0] is None

@@ -11,7 +11,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from extrudem import cli, data, observables
+from extrudem import cli, data, experiments, observables
 
 FILES = ("observations.csv", "mixes.csv")
 ORIGINAL = {name: (data.BUNDLED / name).read_text() for name in FILES}
@@ -103,11 +103,11 @@ def _write(folder, files):
 def _check_loaded(observations, mixes):
     """What the loader hands over obeys every declared range."""
     for o in observations:
-        spec = observables.OBSERVABLES[o.experiment]
+        spec = experiments.OBSERVABLES[o.experiment]
         assert spec.holds(o.value), o
         assert math.isnan(o.uncertainty) or (math.isfinite(o.uncertainty) and o.uncertainty >= 0), o
         if spec.nozzle:
-            assert observables.NOZZLE_RANGE[0] <= o.nozzle < observables.NOZZLE_RANGE[1], o
+            assert spec.nozzle[0] <= o.nozzle < spec.nozzle[1], o
         else:
             assert math.isnan(o.nozzle), o
         assert math.isnan(o.time) or spec.times[0] <= o.time <= spec.times[1], o

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from extrudem import extrusion
+from extrudem.experiments import extrusion
 
 
 @pytest.fixture(scope="module")

@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from extrudem import scanner
+from extrudem.experiments import scanner
 
 
 def row(n, r, y=0.0, z=0.0, spacing=None):

@@ -3,7 +3,8 @@ import math
 
 import pytest
 
-from extrudem import hcss, mix, slump
+from extrudem import hcss, mix
+from extrudem.experiments import slump
 
 
 def run(O, factor):

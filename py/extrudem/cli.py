@@ -8,7 +8,7 @@ import argparse
 import os
 import sys
 
-from . import runtime
+from . import presets, runtime
 
 
 def _exec(argv, env):
@@ -145,14 +145,17 @@ def cmd_diagnose(args):
 
 def _print_plan(command, rows, args, then=""):
     """--dry-run: the jobs, which are done, and the time left from the preset's estimates."""
-    from .study import ESTIMATE_S
+    from .experiments import REGISTRY
+    from .study import CALIBRATION_ESTIMATE_S
+    estimates = {"calibration": CALIBRATION_ESTIMATE_S[args.preset]} | {
+        name: e.estimate_s[args.preset] for name, e in REGISTRY.items()}
     todo = [j for j, state in rows if state != "done"]
     minutes = sum(j.estimate for j in todo) / 60
     wall = "on the Dask cluster's workers" if args.scheduler else f"about {minutes / args.workers:.1f} min with " \
                                                                   f"{args.workers} at once"
     print(f"extrudem {command} --dry-run: {len(rows)} runs, {len(rows) - len(todo)} done, {len(todo)} to run; "
           f"{minutes:.1f} min of runs at one thread, {wall} (the `{args.preset}` estimates: "
-          f"{ESTIMATE_S[args.preset]} s)" + (f"; {then}" if then else ""))
+          f"{estimates} s)" + (f"; {then}" if then else ""))
     for job, state in rows:
         print(f"  {state:<22} {job.name:<40} ~{job.estimate:.0f} s  {job.out}")
     return 0
@@ -173,6 +176,19 @@ def _campaign_options(s):
                         "none: --workers local processes). See docs/cluster.md")
     s.add_argument("--dry-run", action="store_true", help="list the runs it would make, which are done, and their "
                                                           "estimated time; run nothing")
+
+
+def _preset(s, default="quick"):
+    s.add_argument("--preset", default=default, choices=presets.NAMES,
+                   help="resolution: test (coarse, for pytest), quick (minutes per run) or paper (the paper's sizes, "
+                        "hours) (default: %(default)s; what each means per test: docs/scenarios.md)")
+
+
+def _mix(s):
+    import csv
+    with open(runtime.ROOT / "data" / "paper" / "mixes.csv", newline="", encoding="utf-8-sig") as f:
+        names = [row["mix"].strip() for row in csv.DictReader(f)]  # the names only: the mixes load when a run needs them
+    s.add_argument("--mix", default="M1", choices=names, help="the paper's mix (default: %(default)s)")
 
 
 def build_parser():
@@ -196,8 +212,8 @@ def build_parser():
     s.set_defaults(func=cmd_demo)
 
     s = sub.add_parser("slump", help="the slump test (ASTM C143 cone) for a mix; writes slump.json in --out")
-    s.add_argument("--mix", default="M1", help="M1, M2 or M3 (default: %(default)s)")
-    s.add_argument("--preset", default="quick", help="test, quick or paper (default: %(default)s)")
+    _mix(s)
+    _preset(s)
     s.add_argument("--seed", type=int, default=1)
     s.add_argument("--out", default="results/slump", help="result folder (default: %(default)s)")
     s.add_argument("--vtk", action="store_true", help="write VTK files for ParaView")
@@ -207,11 +223,13 @@ def build_parser():
     s.set_defaults(func=cmd_slump)
 
     s = sub.add_parser("extrude", help="piston extrusion through a nozzle; writes extrusion.json and force.csv in --out")
-    s.add_argument("--mix", default="M1", help="M1, M2 or M3 (default: %(default)s)")
+    _mix(s)
     s.add_argument("--nozzle", type=int, default=20, help="outlet diameter [mm]: 15, 20, 25, 30, 35 (default: %(default)s)")
-    s.add_argument("--preset", default="quick", help="test, quick or paper (default: %(default)s)")
-    s.add_argument("--piston-speed", type=float, default=0.015, help="[m/s] (paper's simulation: %(default)s)")
-    s.add_argument("--conveyor-speed", type=float, default=0.020, help="[m/s] (paper's simulation: %(default)s)")
+    _preset(s)
+    s.add_argument("--piston-speed", type=float, default=presets.PISTON_SPEED,
+                   help="[m/s] (paper's simulation: %(default)s)")
+    s.add_argument("--conveyor-speed", type=float, default=presets.CONVEYOR_SPEED,
+                   help="[m/s] (paper's simulation: %(default)s)")
     s.add_argument("--seed", type=int, default=1)
     s.add_argument("--out", default="results/extrude", help="result folder (default: %(default)s)")
     s.add_argument("--vtk", action="store_true", help="write VTK files for ParaView")
@@ -220,7 +238,7 @@ def build_parser():
     s = sub.add_parser("compare", help="run what a dataset needs, compare, write an HTML report (the main job)")
     s.add_argument("--data", default=str(runtime.ROOT / "data" / "paper"),
                    help="dataset folder: observations.csv, mixes.csv (default: the paper's, %(default)s)")
-    s.add_argument("--preset", default="quick", help="test, quick or paper (default: %(default)s)")
+    _preset(s)
     s.add_argument("--seed", type=int, default=1, help="packing seed (default: %(default)s)")
     s.add_argument("--effect", action="append", default=[], metavar="NAME=VALUE",
                    help="switch an effect on (repeatable; NAME.attribute=VALUE for another attribute)")
@@ -241,7 +259,7 @@ def build_parser():
                    help="an effect to hide in the data (repeatable; none: a null dataset)")
     s.add_argument("--noise", type=float, default=0.03, help="relative measurement noise (default: %(default)s)")
     s.add_argument("--seed", type=int, default=2, help="packing and noise seed (default: %(default)s)")
-    s.add_argument("--preset", default="quick", help="test, quick or paper (default: %(default)s)")
+    _preset(s)
     s.add_argument("--key", default=None, help="answer key file (default: <out>.answer.json beside the dataset)")
     s.add_argument("--workers", type=int, default=2, help="simultaneous runs (default: %(default)s)")
     _campaign_options(s)
@@ -250,7 +268,7 @@ def build_parser():
 
     s = sub.add_parser("diagnose", help="where the model fails, which effect is missing, the comparison rerun with it")
     s.add_argument("--data", default=str(runtime.ROOT / "data" / "paper"), help="dataset folder (default: %(default)s)")
-    s.add_argument("--preset", default="quick", help="test, quick or paper (default: %(default)s)")
+    _preset(s)
     s.add_argument("--seed", type=int, default=1, help="packing seed of the model (default: %(default)s)")
     s.add_argument("--scatter-seed", type=int, action="append", default=None,
                    help="more packing seeds, for the packing scatter (repeatable; default: 3 and 4)")

@@ -20,7 +20,8 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .observables import MIX_RANGES, NOZZLE_RANGE, OBSERVABLES, RHEOMETER
+from .experiments import OBSERVABLES
+from .observables import MIX_RANGES, RHEOMETER
 
 BUNDLED = Path(__file__).resolve().parents[2] / "data" / "paper"
 
@@ -164,8 +165,8 @@ def _observation(where, row, reference):
     if spec.nozzle:
         if math.isnan(nozzle):
             raise DataError(f"{where}, column 'nozzle_mm': {experiment} needs the outlet diameter")
-        _in_range(nozzle, NOZZLE_RANGE[0] * 1e3, NOZZLE_RANGE[1] * 1e3, where, "nozzle_mm", "mm",
-                  "outlets the extrusion scenario builds, narrower than the 50 mm barrel", open_high=True)
+        _in_range(nozzle, spec.nozzle[0] * 1e3, spec.nozzle[1] * 1e3, where, "nozzle_mm", "mm",
+                  f"outlets the {spec.test} scenario builds, narrower than its container", open_high=True)
     elif not math.isnan(nozzle):
         raise DataError(f"{where}, column 'nozzle_mm': {experiment} has no nozzle; leave it empty")
     time = _number(row["time_s"], where, "time_s")

@@ -27,16 +27,21 @@ from itertools import combinations
 import numpy as np
 from scipy import optimize, stats
 
+from . import experiments
+from .presets import D_MAX_MM
 
-CONTINUOUS = ("slump", "slump_flow", "extrusion_force", "extruded_mass", "filament_width")
 ALPHA = 0.01          # family-wise false-claim rate
 BIC_SEPARATION = 2.0  # BIC difference below which two candidates are not told apart
-D_MAX_MM = 4.75
+
+
+def continuous(name):
+    """Is the observable ``name`` a continuous quantity a virtual test predicts (not a flag, not a model input)?"""
+    return experiments.simulated(name) and not experiments.OBSERVABLES[name].flag
 
 
 def usable(observations):
     """The observations a χ² can use: continuous quantities with a value (not flags or rheometer inputs)."""
-    return [o for o in observations if o.experiment in CONTINUOUS and o.value == o.value]
+    return [o for o in observations if continuous(o.experiment) and o.value == o.value]
 
 
 def measurement_sigma(observations, tolerance=0.1):

@@ -15,6 +15,7 @@ Assumptions (each a choice where the paper is silent, see docs/scenarios.md):
   with typical specific gravities 3.15, 2.30, 2.90, 2.20; sand 2.65; water 1.00; no air.
 """
 import dataclasses
+import functools
 import math
 from dataclasses import dataclass, field
 
@@ -23,10 +24,10 @@ from scipy.optimize import brentq
 
 from .hcss import Rheology
 from .observables import RHEOMETER  # the rheometer rows a mix's rheology comes from
+from .presets import D_MAX_MM
 from .validate import require
 
 SIEVES_MM = (4.75, 2.36, 1.18, 0.6, 0.3, 0.15)  # standard sieves below 4.75 mm (ASTM C136 / C33)
-D_MAX_MM = 4.75
 BINDER_BLEND = {"cement": (0.50, 3150.0), "fly ash": (0.15, 2300.0), "GGBS": (0.30, 2900.0),
                 "silica fume": (0.05, 2200.0)}  # mass fraction (paper Sec. 2.1), density [kg/m3] (assumed)
 
@@ -125,7 +126,10 @@ def _paper_mixes():
     return mixes_from(observations, mixes)
 
 
-MIXES = _paper_mixes()
+@functools.cache
+def paper_mixes():
+    """The paper's mixes, read from the bundled data when first needed (not at import)."""
+    return _paper_mixes()
 
 
 def get_mix(name, rheology=None, data_dir=None):
@@ -134,7 +138,7 @@ def get_mix(name, rheology=None, data_dir=None):
     if isinstance(name, Mix):
         found = name
     else:
-        known = MIXES
+        known = paper_mixes()
         if data_dir is not None:
             from . import data
             known = mixes_from(*data.load_dataset(data_dir)[::2])

@@ -47,7 +47,7 @@ def _compare(observations, reference, mixes, data_dir, model, out, workers, prog
     text = (f"preset {model.preset}, packing seed {model.seed}, effects: {model.effects_text or 'none'}; "
             f"piston {model.piston_speed} m/s, conveyor {model.conveyor_speed} m/s; calibrated F_max,comp factor "
             f"per mix: {factors}; runs and comparison took {seconds:.0f} s (finished runs reused).")
-    page = report.write(out, table, observations, reference, finished, mixes, text, model.piston_speed)
+    page = report.write(out, table, observations, reference, finished, mixes, text, model)
     if ledger_path:
         record_version(ledger_path, observations, study.predictor(finished), model, data_dir, tolerance)
     return table, page

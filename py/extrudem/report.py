@@ -12,122 +12,31 @@ import shutil
 import tempfile
 from pathlib import Path
 
-import numpy as np
-import pandas as pd
-
-from . import continuum
-
-D_MAX_MM = 4.75
+from . import experiments
 
 
-def errors_beside_paper(table, reference, mixes):
-    """Slump and slump flow per mix: measured, ours, the paper's model, the continuum estimate [mm]."""
-    rows = []
-    ref = {(o.experiment, o.mix): o for o in reference}
-    final = table.time.isna()  # the paper's slump values are the final ones; timed rows are in the tables
-    for _, r in table[table.experiment.isin(["slump", "slump_flow"]) & final].iterrows():
-        m = mixes[r.mix]
-        cont = continuum.slump(m.rheology.dynamic_yield_stress, m.density)[0 if r.experiment == "slump" else 1]
-        o = ref.get((r.experiment, r.mix))
-        rows.append({"experiment": r.experiment, "mix": r.mix, "measured_mm": 1e3 * r.measured,
-                     "ours_mm": 1e3 * r.predicted, "our_relative_error": r.relative_error,
-                     "paper_model_mm": 1e3 * o.value if o is not None and o.value == o.value else math.nan,
-                     "paper_model_relative_error": o.relative_error if o is not None else math.nan,
-                     "continuum_mm": 1e3 * cont,
-                     "continuum_relative_error": abs(cont - r.measured) / r.measured})
-    return pd.DataFrame(rows)
-
-
-def extrusion_beside_continuum(results, mixes, piston_speed):
-    rows = []
-    for (mix, d), r in sorted(results.extrusion.items()):
-        m = mixes[mix]
-        rows.append({"mix": mix, "nozzle_mm": d, "ratio": d / D_MAX_MM, "dem_final_force_N": r["piston_force_N"][-1],
-                     "dem_max_force_N": max(r["piston_force_N"]), "clogged": r["clogged"],
-                     "benbow_bridgwater_N": continuum.extrusion_force(m.rheology.dynamic_yield_stress,
-                                                                      m.rheology.plastic_viscosity, d * 1e-3,
-                                                                      piston_speed=piston_speed),
-                     "filament_mean_width_mm": None if r["filament_mean_width_m"] is None
-                     else 1e3 * r["filament_mean_width_m"]})
-    return pd.DataFrame(rows)
-
-
-def _figures(folder, table, observations, reference, results, mixes):
+def pyplot():
+    """matplotlib's pyplot on the Agg backend (no display)."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    names = sorted(mixes)
-    # slump and slump flow per mix
-    fig, axes = plt.subplots(1, 2, figsize=(9, 3.4))
-    ref = {(o.experiment, o.mix): o.value for o in reference}
-    for ax, exp in zip(axes, ("slump", "slump_flow")):
-        x = np.arange(len(names))
-        sub = table[(table.experiment == exp) & table.time.isna()].set_index("mix")
-        series = [("measured", [sub.measured.get(m, np.nan) for m in names], "k"),
-                  ("extrudem DEM", [sub.predicted.get(m, np.nan) for m in names], "tab:blue"),
-                  ("paper's DEM", [ref.get((exp, m), np.nan) for m in names], "tab:orange"),
-                  ("continuum (Eq. 5)", [continuum.slump(mixes[m].rheology.dynamic_yield_stress, mixes[m].density)
-                                         [0 if exp == "slump" else 1] for m in names], "tab:gray")]
-        for k, (label, values, colour) in enumerate(series):
-            ax.bar(x + 0.2 * (k - 1.5), 1e3 * np.asarray(values, float), 0.2, label=label, color=colour)
-        ax.set_xticks(x, names)
-        ax.set_ylabel(f"{exp.replace('_', ' ')} [mm]")
-    axes[0].legend(fontsize=7)
-    _save(fig, folder / "slump.png")
-    # force against time per nozzle, one panel per mix
-    fig, axes = plt.subplots(1, len(names), figsize=(4 * len(names), 3.4), squeeze=False)
-    for ax, m in zip(axes[0], names):
-        for (mix, d), r in sorted(results.extrusion.items()):
-            if mix == m:
-                ax.plot(r["time_s"], r["piston_force_N"], label=f"D{d} (ratio {d / D_MAX_MM:.1f})")
-        for o in observations:
-            if o.experiment == "extrusion_force" and o.mix == m:
-                t = o.time if o.time == o.time else 0.0
-                ax.plot([t], [o.value], "k^" if o.bound == "lower" else "ko", ms=7)
-        for o in reference:
-            if o.experiment == "extrusion_force" and o.mix == m and o.value == o.value:
-                ax.plot([o.time], [o.value], "s", color="tab:orange", ms=6)
-        ax.set_title(m)
-        ax.set_xlabel("time [s]")
-        ax.set_yscale("symlog", linthresh=1.0)
-    axes[0][0].set_ylabel("piston force [N]")
-    axes[0][0].set_title(f"{names[0]}  (black: measured, orange: paper's DEM)", fontsize=9)
-    axes[0][0].legend(fontsize=7)
-    _save(fig, folder / "force.png")
-    # filament width against nozzle ratio
-    fig, ax = plt.subplots(figsize=(5, 3.4))
-    for m in names:
-        pts = sorted((d / D_MAX_MM, r["filament_mean_width_m"]) for (mix, d), r in results.extrusion.items()
-                     if mix == m and r["filament_mean_width_m"] is not None)
-        if pts:
-            ax.plot(*zip(*[(a, 1e3 * w) for a, w in pts]), "o-", label=f"{m} DEM")
-    for o in observations:
-        if o.experiment == "filament_width":
-            ax.plot([o.nozzle * 1e3 / D_MAX_MM], [o.value * 1e3], "k^" if o.bound == "lower" else "kx", ms=8)
-    ax.set_xlabel("nozzle ratio D / d_max")
-    ax.set_ylabel("filament width [mm]  (kx: measured)")
-    ax.legend(fontsize=7)
-    _save(fig, folder / "width.png")
-    # clogging map: ratio x fineness modulus
-    fig, ax = plt.subplots(figsize=(5, 3.4))
-    for (mix, d), r in results.extrusion.items():
-        fm = mixes[mix].fineness_modulus
-        ax.scatter([d / D_MAX_MM], [fm], s=160, c="tab:red" if r["clogged"] else "tab:green", alpha=0.6)
-    for o in observations:
-        if o.experiment == "clogging":
-            ax.scatter([o.nozzle * 1e3 / D_MAX_MM], [mixes[o.mix].fineness_modulus], s=40, marker="x" if o.value else "+",
-                       c="k")
-    ax.set_xlabel("nozzle ratio D / d_max")
-    ax.set_ylabel("fineness modulus")
-    ax.set_title("DEM: red clogged, green flowing; measured: x clogged, + flowing", fontsize=8)
-    _save(fig, folder / "clogging.png")
+    return plt
 
 
-def _save(fig, path):
+def save(fig, path):
     fig.tight_layout()
     fig.savefig(path, dpi=90)
-    import matplotlib.pyplot as plt
-    plt.close(fig)
+    pyplot().close(fig)
+
+
+def sections(table, observations, reference, results, mixes, model):
+    """Every experiment's report sections (experiments.Section), in the registry's order."""
+    out = []
+    for name, e in experiments.REGISTRY.items():
+        ctx = experiments.ReportContext(table, observations, reference, results.runs.get(name, {}), mixes, model)
+        if ctx.results or any(experiments.of(o) is e for o in observations):
+            out += e.report(ctx)
+    return out
 
 
 def _table_html(df, fail_column=None):
@@ -158,12 +67,7 @@ img{{max-width:100%;border:1px solid #ddd;margin:.3em 0}}</style></head>
 <h1>extrudem: model against measurements</h1>
 <p class="glance">{glance}</p>
 <p id="status">checking the page...</p>
-<h2>Slump and slump flow</h2><img src="figures/slump.png" alt="slump per mix">
-{slump_table}
-<h2>Extrusion force</h2><img src="figures/force.png" alt="force against time">
-<h2>Filament width</h2><img src="figures/width.png" alt="width against nozzle ratio">
-<h2>Clogging</h2><img src="figures/clogging.png" alt="clogging map">
-<h2>Extrusion: DEM beside Benbow&ndash;Bridgwater</h2>{extrusion_table}
+{sections}
 <h2>Failing observations</h2>{failing}
 <h2>Every observation</h2><label><input type="checkbox" id="only"> only the failing ones</label>
 <div id="all">{every}</div>
@@ -185,19 +89,29 @@ window.addEventListener("load", () => {{
 """
 
 
-def write(out, table, observations, reference, results, mixes, model_text, piston_speed=0.015, extra_sections=""):
-    """Write report.html, figures/, comparison.csv, summary.csv, errors_vs_paper.csv, extrusion.csv into ``out``."""
+def write(out, table, observations, reference, results, mixes, model_text, model=None, extra_sections=""):
+    """Write report.html, figures/, comparison.csv, summary.csv and each experiment's tables (CSV) into ``out``.
+    ``results``: study.Results; ``model``: the study.Model the runs are of (its options, e.g. the piston speed)."""
     from .compare import summary
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(dir=out, prefix=".report-"))
     try:
         (tmp / "figures").mkdir()
-        _figures(tmp / "figures", table, observations, reference, results, mixes)
-        paper = errors_beside_paper(table, reference, mixes)
-        ext = extrusion_beside_continuum(results, mixes, piston_speed)
+        parts = []
+        for k, section in enumerate(sections(table, observations, reference, results, mixes, model)):
+            html_part = f"<h2>{section.title}</h2>"
+            if section.figure is not None:
+                name = section.figure_file or f"figure{k}.png"
+                section.figure(tmp / "figures" / name)
+                html_part += f'<img src="figures/{name}" alt="{html.escape(section.title)}">'
+            if section.table is not None:
+                html_part += _table_html(section.table)
+                if section.csv:
+                    section.table.to_csv(tmp / f"{section.csv}.csv", index=False)
+            parts.append(html_part)
         summ = summary(table)
-        for name, df in (("comparison", table), ("summary", summ), ("errors_vs_paper", paper), ("extrusion", ext)):
+        for name, df in (("comparison", table), ("summary", summ)):
             df.to_csv(tmp / f"{name}.csv", index=False)
         done = table.dropna(subset=["residual"])
         failing = done[done.fails == True]  # noqa: E712 (pandas column)
@@ -205,7 +119,7 @@ def write(out, table, observations, reference, results, mixes, model_text, pisto
                   f"(beyond their uncertainty, or above the relative tolerance where none is stated). "
                   + " ".join(f"{r.experiment}: {int(r.failing)}/{int(r.observations)} failing, mean relative error "
                              f"{r.mean_relative_error:.0%}." for r in summ.itertuples()))
-        page = PAGE.format(glance=glance, slump_table=_table_html(paper), extrusion_table=_table_html(ext),
+        page = PAGE.format(glance=glance, sections="\n".join(parts),
                            failing=_table_html(failing, "fails"), every=_table_html(table, "fails"),
                            model=html.escape(model_text) + extra_sections)
         (tmp / "report.html").write_text(page)

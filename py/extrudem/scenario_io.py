@@ -61,7 +61,7 @@ def _code_digest():
     """What a packing is made by: our Python sources, the scenario scripts and the plugin library."""
     from . import runtime
     h = hashlib.sha256()
-    for f in sorted([*(runtime.ROOT / "py" / "extrudem").glob("*.py"), *(runtime.ROOT / "scenarios").glob("*.py")]):
+    for f in sorted([*(runtime.ROOT / "py" / "extrudem").rglob("*.py"), *(runtime.ROOT / "scenarios").glob("*.py")]):
         h.update(f.read_bytes())
     lib = Path(os.environ.get("EXTRUDEM_YADE_LIBDIR", "")) / "extrudem" / "libextrudem.so"
     if lib.is_file():

@@ -9,6 +9,7 @@ below the cone's base early in the lift, where the model's particles sit inside 
 range's end, as an instrument would, so the dataset always loads. Nothing in the folder names the effects, their strengths or the packing seed: the
 provenance reads ``synthetic measurement`` and the runs live outside it. The answer key (effects,
 strengths, noise, seed, noise-free values) is written to a separate file, by default beside the folder.
+The test design is each experiment's (extrudem.experiments: its ``design(preset)``).
 
 The packing seed of the runs is ``seed``; a diagnosis at another seed then meets the packing scatter a
 real specimen brings.
@@ -23,44 +24,19 @@ from pathlib import Path
 
 import numpy as np
 
-from . import data, results, study
-from .observables import OBSERVABLES, RHEOMETER
+from . import data, experiments, presets, results, study
+from .experiments import OBSERVABLES
+from .observables import RHEOMETER
 from .results import write_atomic
 from .validate import require
 
-# The test design per preset: slump tests, extrusions (mix, nozzle mm) sampled at times [s]. At `test` the
-# ~400-500-particle slumps of M1 and M2 sit at the collapse threshold and fall either way: M2 on seed 1
-# gave 139 mm with rolling resistance 0.1 and 6 mm with 0.1001 (M1, seeds 1 and 2: 129 and 14 mm), so they
-# carry no information on an effect; M1's extrusions also cost twice those of M3 (46 s against 18 s).
-# `slump_times`: the slump and the slump flow also at these times [s] after the lift starts (a video): at `test`
-# the Herschel-Bulkley index moves the M3 slump at 1 s smoothly (56, 62, 66, 73, 79, 81 mm for n-1 = 0, 0.3,
-# 0.45, 0.6, 0.8, 1.0) where the final slump only switches between 164 and ~96 mm.
-DESIGN = {
-    "test": dict(slumps=("M3",), extrusions=(("M2", 30), ("M3", 25)), times=(0.4, 0.8, 1.2),
-                 slump_times=(0.5, 1.0, 1.5)),
-    "quick": dict(slumps=("M2", "M3"), extrusions=(("M2", 30), ("M3", 25)), times=(0.5, 1.0, 1.5, 2.0)),
-    "paper": dict(slumps=("M1", "M2", "M3"), extrusions=(("M1", 20), ("M2", 25), ("M3", 30)),
-                  times=(3.0, 6.0, 9.0, 12.0, 15.0)),
-}
-UNIT = {"slump": ("mm", 1e3, 1), "slump_flow": ("mm", 1e3, 1), "extrusion_force": ("N", 1.0, 2),
-        "extruded_mass": ("g", 1e3, 2)}  # written unit, factor from SI, decimals
 PROVENANCE = "synthetic measurement"
 
 
 def design(preset):
-    """Observation placeholders (value nan) of the preset's design."""
-    require("preset", preset, preset in DESIGN, f"one of {sorted(DESIGN)}")
-    d = DESIGN[preset]
-    out = []
-    for mix in d["slumps"]:
-        out += [data.Observation(e, mix, math.nan, t, math.nan, math.nan, "", PROVENANCE, "")
-                for e in ("slump", "slump_flow") for t in (math.nan, *d.get("slump_times", ()))]
-    for mix, nozzle in d["extrusions"]:
-        out += [data.Observation("extrusion_force", mix, nozzle * 1e-3, t, math.nan, math.nan, "", PROVENANCE, "")
-                for t in d["times"]]
-        out.append(data.Observation("extruded_mass", mix, nozzle * 1e-3, d["times"][-1], math.nan, math.nan, "",
-                                    PROVENANCE, ""))
-    return out
+    """Observation placeholders (value nan) of the preset's design: every experiment's, in the registry's order."""
+    presets.check(preset)
+    return [o for e in experiments.REGISTRY.values() for o in e.design(preset)]
 
 
 def default_key_path(out):
@@ -136,7 +112,8 @@ def _write(observations, model, out, key, work, noise, seed):
                   if r["experiment"] in RHEOMETER]
     rows = [dict(r) for r in paper_rows]
     for o, v in zip(observations, measured):
-        unit, factor, decimals = UNIT[o.experiment]
+        unit, decimals = OBSERVABLES[o.experiment].written
+        factor = 1.0 / OBSERVABLES[o.experiment].units[unit]
         rows.append({"experiment": o.experiment, "mix": o.mix,
                      "nozzle_mm": "" if math.isnan(o.nozzle) else f"{o.nozzle * 1e3:g}",
                      "time_s": "" if math.isnan(o.time) else f"{o.time:g}",

@@ -13,16 +13,24 @@
   after every 500 steps (0.12 s at `test`, 0.08 s at `quick`). At `test` the early slump follows the paste's rate dependence
   smoothly where the final one switches between two states.
 """
+import math
 import time
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import mix as mixes
-from . import packing, scene, walls
-from .observables import CONE  # ASTM C143 [m]
-from .validate import require
+from .. import continuum, packing, scene, walls
+from .. import mix as mixes
+from ..observables import LENGTH, Observable
+from ..presets import check as check_preset
+from . import Experiment, Section
 
+# ASTM C143 slump cone [m] (Sec. 2.2)
+CONE = {"top_diameter": 0.100, "bottom_diameter": 0.200, "height": 0.300}
+CONE_VOLUME = math.pi * CONE["height"] / 12 * (CONE["top_diameter"] ** 2 + CONE["top_diameter"] * CONE["bottom_diameter"]
+                                               + CONE["bottom_diameter"] ** 2)  # [m3], 5.50 L
+THINNEST_LAYER = 0.001  # [m]: no concrete spreads thinner; bounds the slump flow by the cone's volume
+SLUMP_TEST_TIME = 150.0  # [s] after the lift starts: ASTM C143 completes the test within 2 1/2 minutes
 LIFT_SPEED = 0.06  # [m/s], paper Sec. 3.3.1
 LIFT_TIME = 5.0    # [s]
 
@@ -36,8 +44,7 @@ PRESETS = {
 
 
 def preset(name):
-    require("preset", name, name in PRESETS, f"one of {sorted(PRESETS)}")
-    return dict(PRESETS[name])
+    return dict(PRESETS[check_preset(name)])
 
 
 @dataclass
@@ -98,7 +105,7 @@ def run(omega, handle, watchdog=None, effects=None):
     ({name: {attribute: value}}, extrudem.effects) switched on for the test, after the packing."""
     import yade
 
-    from . import effects as catalogue
+    from .. import effects as catalogue
     watchdog = watchdog or scene.Watchdog("slump")
     catalogue.install(omega, effects or {})
     c, s = handle.concrete, handle.settings
@@ -146,3 +153,111 @@ def run(omega, handle, watchdog=None, effects=None):
         "time_step_s": omega.dt,
         "wall_time_s": time.time() - t0,
     }
+
+
+# --- the slump test in the registry: what a dataset may hold of it, and how a run predicts it -------------
+
+SLUMP_TIMES = (0.0, SLUMP_TEST_TIME)  # [s] a timed row is a reading during the test, from the lift's start
+_SPREAD_MAX = math.sqrt(4 * CONE_VOLUME / (math.pi * THINNEST_LAYER))
+
+
+def _at(t, series, when):
+    return float(np.interp(when, np.asarray(t, float), np.asarray(series, float)))
+
+
+class SlumpTest(Experiment):
+    """ASTM C143 slump and slump flow (paper Secs. 2.2, 3.3.1), final or during the lift (a video)."""
+    name = "slump"
+    observables = (
+        Observable("slump", "slump", LENGTH, 0.0, CONE["height"], "from nothing to the cone's height",
+                   times=SLUMP_TIMES, written=("mm", 1)),
+        Observable("slump_flow", "slump", LENGTH, CONE["bottom_diameter"], _SPREAD_MAX,
+                   "from the cone's base to its 5.5 L spread 1 mm thin", times=SLUMP_TIMES, written=("mm", 1)),
+    )
+    presets = PRESETS
+    # wall time of one run at one thread on the project's 2-core machine [s]: `test` from bench/time_step.py at
+    # safety 0.4, `quick` from command 1 at 5165084, `paper` estimated from the cost per particle and step
+    # (docs/performance.md)
+    estimate_s = {"test": 17, "quick": 60, "paper": 21600}
+    script = "slump.py"
+    result_file = "slump.json"
+    # The synthetic design (extrudem.synth). At `test` the ~400-500-particle slumps of M1 and M2 sit at the
+    # collapse threshold and fall either way: M2 on seed 1 gave 139 mm with rolling resistance 0.1 and 6 mm
+    # with 0.1001 (M1, seeds 1 and 2: 129 and 14 mm), so they carry no information on an effect; `times`: the
+    # slump and the slump flow also at these times [s] after the lift starts: at `test` the Herschel-Bulkley
+    # index moves the M3 slump at 1 s smoothly (56, 62, 66, 73, 79, 81 mm for n-1 = 0, 0.3, 0.45, 0.6, 0.8,
+    # 1.0) where the final slump only switches between 164 and ~96 mm.
+    synthetic = {"test": dict(mixes=("M3",), times=(0.5, 1.0, 1.5)),
+                 "quick": dict(mixes=("M2", "M3"), times=()),
+                 "paper": dict(mixes=("M1", "M2", "M3"), times=())}
+
+    def predict(self, o, r):
+        if math.isnan(o.time):
+            return r[f"{o.experiment}_m"], ""
+        if "history" not in r:
+            return None, "the run has no history (made before it was recorded): rerun it"
+        h = r["history"]
+        if not h["time_s"][0] <= o.time <= h["time_s"][-1]:
+            return None, f"the history covers the lift, 0 to {h['time_s'][-1]:.1f} s"
+        return _at(h["time_s"], h[f"{o.experiment}_m"], o.time), "during the lift"
+
+    def continuum(self, name, mix, time=math.nan, nozzle=math.nan):
+        """Eq. 5's yield-stress fluid released from the cone (extrudem.continuum.slump), at the dynamic yield
+        stress; the final value only."""
+        if not math.isnan(time):
+            return math.nan
+        return continuum.slump(mix.rheology.dynamic_yield_stress, mix.density)[0 if name == "slump" else 1]
+
+    def design(self, preset):
+        from ..data import Observation
+        d = self.synthetic[check_preset(preset)]
+        return [Observation(e, mix, math.nan, t, math.nan, math.nan, "", "", "")
+                for mix in d["mixes"] for e in self.observable_names for t in (math.nan, *d["times"])]
+
+    def report(self, ctx):
+        paper = errors_beside_paper(self, ctx)
+        return [Section("Slump and slump flow", lambda path: _bars(self, ctx, path), "slump.png", paper, "errors_vs_paper")]
+
+
+def errors_beside_paper(experiment, ctx):
+    """Final slump and slump flow per mix: measured, ours, the paper's model, the continuum estimate [mm]."""
+    import pandas as pd
+    rows = []
+    ref = {(o.experiment, o.mix): o for o in ctx.reference}
+    t = ctx.table
+    for _, r in t[t.experiment.isin(experiment.observable_names) & t.time.isna()].iterrows():
+        o = ref.get((r.experiment, r.mix))
+        cont = experiment.continuum(r.experiment, ctx.mixes[r.mix])
+        rows.append({"experiment": r.experiment, "mix": r.mix, "measured_mm": 1e3 * r.measured,
+                     "ours_mm": 1e3 * r.predicted, "our_relative_error": r.relative_error,
+                     "paper_model_mm": 1e3 * o.value if o is not None and o.value == o.value else math.nan,
+                     "paper_model_relative_error": o.relative_error if o is not None else math.nan,
+                     "continuum_mm": 1e3 * cont,
+                     "continuum_relative_error": abs(cont - r.measured) / r.measured})
+    return pd.DataFrame(rows)
+
+
+def _bars(experiment, ctx, path):
+    """Slump and slump flow per mix: measured, ours, the paper's DEM, the continuum."""
+    from ..report import pyplot, save
+    plt = pyplot()
+    names = sorted(ctx.mixes)
+    fig, axes = plt.subplots(1, 2, figsize=(9, 3.4))
+    ref = {(o.experiment, o.mix): o.value for o in ctx.reference}
+    t = ctx.table
+    for ax, exp in zip(axes, experiment.observable_names):
+        x = np.arange(len(names))
+        sub = t[(t.experiment == exp) & t.time.isna()].set_index("mix")
+        series = [("measured", [sub.measured.get(m, np.nan) for m in names], "k"),
+                  ("extrudem DEM", [sub.predicted.get(m, np.nan) for m in names], "tab:blue"),
+                  ("paper's DEM", [ref.get((exp, m), np.nan) for m in names], "tab:orange"),
+                  ("continuum (Eq. 5)", [experiment.continuum(exp, ctx.mixes[m]) for m in names], "tab:gray")]
+        for k, (label, values, colour) in enumerate(series):
+            ax.bar(x + 0.2 * (k - 1.5), 1e3 * np.asarray(values, float), 0.2, label=label, color=colour)
+        ax.set_xticks(x, names)
+        ax.set_ylabel(f"{exp.replace('_', ' ')} [mm]")
+    axes[0].legend(fontsize=7)
+    save(fig, path)
+
+
+EXPERIMENT = SlumpTest()

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .validate import require
+from ..validate import require
 
 
 @dataclass

@@ -1,0 +1,337 @@
+"""Piston extrusion through a 45-degree conical nozzle (paper Secs. 2.4, 3.3.2).
+
+Geometry (z up, outlet at z = 0): a conical nozzle from the outlet radius d/2 at z = 0 to the barrel
+radius 25 mm at z = 25 mm - d/2 (45 degrees), the barrel above it; a bottom plane at the outlet holds
+the material while it is packed and settles, and is then removed; a piston plane on the material
+moves down at a set speed (paper: 15 mm/s in simulation, 20 mm/s in the experiment); a conveyor plane
+10 mm below the outlet moves along +x (paper: 20 mm/s in simulation, 5 mm/s in the experiment).
+
+Outputs every 0.1 s (the load cell's sampling): the force on the piston [N], the extruded mass [kg]
+(particles below the outlet). The force at t is the load cell's reading: the mean of LOAD_CELL_READS
+readings spread evenly over the 0.1 s before t. The DEM force on the piston jumps with every contact
+made or lost, so a single step's value is a poor reading (a real load cell's output is filtered too). Clogging verdict, stated criterion: over the last ``window`` of the
+run the outflow is below ``flow_fraction`` of the flow the piston displaces (bulk density x barrel
+area x piston speed) while the piston force grows.
+"""
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .. import continuum, packing, scene, walls
+from .. import mix as mixes
+from ..observables import LENGTH, Observable
+from ..presets import CONVEYOR_SPEED, D_MAX_MM, PISTON_SPEED, check as check_preset
+from ..validate import require
+from . import Experiment, Section, scanner
+
+# Piston extruder (Sec. 2.4)
+BARREL_DIAMETER = 0.050  # [m]
+BARREL_LENGTH = 0.300    # [m]
+BELT_WIDTH = 0.200       # [m], the roller band the filament is laid on
+EXTRUSION_RECORD = 60.0  # [s] of force data per test
+SMALLEST_NOZZLE = 0.005  # [m]: the narrowest outlet the extrusion scenario builds (below the barrel's 50 mm)
+DENSEST_INGREDIENT = 3150.0  # [kg/m3], cement: no mix is denser, so the barrel holds at most this much per m3
+NOZZLE_RANGE = (SMALLEST_NOZZLE, BARREL_DIAMETER)  # [m] outlet diameters: the barrel's own excluded
+
+NOZZLES_MM = (15, 20, 25, 30, 35)
+CONVEYOR_GAP = 0.010      # [m] below the outlet
+SAMPLE_PERIOD = 0.1       # [s], the load cell's interval
+LOAD_CELL_READS = 10      # readings averaged into one sample
+
+PRESETS = {
+    "test": dict(scale=1.0, d_cut_mm=2.36, barrel_height=0.030, duration=1.2, tolerance=2e-2, fill_time=0.5),
+    "quick": dict(scale=1.0, d_cut_mm=2.36, barrel_height=0.060, duration=2.0, tolerance=5e-3, fill_time=1.0),
+    "paper": dict(scale=1.0, d_cut_mm=2.36, barrel_height=0.300, duration=15.0, tolerance=1e-5, fill_time=5.0),
+}
+
+
+@dataclass
+class Extrusion:
+    concrete: scene.Concrete
+    nozzle_ids: list
+    bottom_id: int
+    piston_id: int
+    conveyor_id: int
+    region: object
+    outlet_diameter: float
+    settings: dict
+    samples: list = field(default_factory=list)
+
+
+def build(omega, mix_name="M1", nozzle_mm=20, preset_name="test", piston_speed=PISTON_SPEED,
+          conveyor_speed=CONVEYOR_SPEED, seed=1, rheology=None, watchdog=None, max_comp_force=None,
+          data_dir=None, comp_factor=1.0):
+    """Barrel, nozzle, bottom plane, conveyor, settled concrete and piston in ``omega``. ``mix_name``:
+    a paper mix, a mix of the dataset in ``data_dir``, or a mix.Mix; ``max_comp_force`` [N]: a
+    calibrated F_max,comp, or ``comp_factor`` times the von Mises value
+    (scene.concrete_material)."""
+    from yade import utils
+    check_preset(preset_name)
+    low, high = (1e3 * d for d in NOZZLE_RANGE)
+    require("nozzle_mm", nozzle_mm, low <= nozzle_mm < high, f"in [{low:g}, {high:g}) mm")
+    require("piston_speed", piston_speed, 0 < piston_speed <= 0.2, "in (0, 0.2] m/s")
+    require("conveyor_speed", conveyor_speed, 0 <= conveyor_speed <= 0.2, "in [0, 0.2] m/s")
+    settings = dict(PRESETS[preset_name], piston_speed=piston_speed, conveyor_speed=conveyor_speed)
+    mix = mixes.get_mix(mix_name, rheology, data_dir)
+    d = nozzle_mm * 1e-3
+    R = BARREL_DIAMETER / 2
+    z_cone = R - d / 2  # 45 degrees
+    nozzle = packing.Frustum(0.0, z_cone, d / 2, R)
+    barrel = packing.Frustum(z_cone, z_cone + settings["barrel_height"], R, R)
+    region = packing.Stack((nozzle, barrel))
+    sizes = mixes.core_sizes(mix, region.volume, settings["d_cut_mm"], scale=settings["scale"], seed=seed)
+    material = scene.concrete_material(mix, sizes, max_comp_force, comp_factor)
+    omega.materials.append(material)
+    wall_mat = scene.wall_material(omega)
+    top = z_cone + 2.5 * settings["barrel_height"] + 0.05  # the walls reach above the RSA cloud
+    nozzle_ids = omega.bodies.append(walls.frustum_facets(0.0, z_cone, d / 2, R, wall_mat)
+                                     + walls.frustum_facets(z_cone, top, R, R, wall_mat))
+    bottom = omega.bodies.append(utils.wall(0.0, axis=2, sense=1, material=wall_mat))
+    conveyor = omega.bodies.append(utils.wall(-CONVEYOR_GAP, axis=2, sense=1, material=wall_mat))
+    concrete = scene.Concrete(mix, sizes, material)
+    scene.pack(omega, concrete, region, watchdog or scene.Watchdog(f"extrusion {mix_name} D{nozzle_mm}"), settings,
+               seed, extension=2.5)
+    pos, rad = scene.positions_and_radii(omega, concrete.ids)
+    piston = omega.bodies.append(utils.wall(float(np.max(pos[:, 2] + rad)), axis=2, sense=-1, material=wall_mat))
+    return Extrusion(concrete, list(nozzle_ids), bottom, piston, conveyor, region, d, settings)
+
+
+def run(omega, handle, watchdog=None, effects=None):
+    """Remove the bottom plane, drive the piston and the conveyor, sample every 0.1 s; ``effects``:
+    an effects specification (extrudem.effects) switched on for the run, after the packing."""
+    from .. import effects as catalogue
+    watchdog = watchdog or scene.Watchdog("extrusion")
+    catalogue.install(omega, effects or {})
+    s, c = handle.settings, handle.concrete
+    omega.bodies.erase(handle.bottom_id)
+    piston, conveyor = omega.bodies[handle.piston_id], omega.bodies[handle.conveyor_id]
+    piston.state.vel = (0, 0, -s["piston_speed"])
+    conveyor.state.vel = (s["conveyor_speed"], 0, 0)
+    t0, wall0 = omega.time, time.time()
+    steps_per_read = max(1, int(round(SAMPLE_PERIOD / LOAD_CELL_READS / omega.dt)))
+    handle.samples = []
+    inertial = 0.0
+    while omega.time - t0 < s["duration"] - 1e-12:
+        reads = []
+        for _ in range(LOAD_CELL_READS):
+            scene.advance(omega, steps_per_read)
+            reads.append(omega.forces.f(handle.piston_id)[2])
+        inertial = max(inertial, scene.inertial_number(omega, c.ids, handle.region.z_top))
+        watchdog.check(omega, f"(piston force {omega.forces.f(handle.piston_id)[2]:.3g} N)")
+        pos = np.array([omega.bodies[i].state.pos for i in c.ids])
+        mass = np.array([omega.bodies[i].state.mass for i in c.ids])
+        handle.samples.append((omega.time - t0, float(np.mean(reads)),
+                               float(mass[pos[:, 2] < 0].sum())))
+    t, force, extruded = map(np.array, zip(*handle.samples))
+    verdict = clogging(t, force, extruded, c.mix.density, s["piston_speed"])
+    filament = filament_geometry(omega, c.ids)
+    return {
+        "outlet_diameter_m": handle.outlet_diameter,
+        "ratio_a": handle.outlet_diameter / (D_MAX_MM * 1e-3),
+        "time_s": t.tolist(), "piston_force_N": force.tolist(), "extruded_mass_kg": extruded.tolist(),
+        "clogged": verdict["clogged"], "clogging": verdict, **filament,
+        "particles": len(c.ids), "porosity": c.porosity, "pfc_porosity": c.pfc_porosity,
+        "porosity_reached": c.porosity_reached, "fill_height_m": c.fill_height, "shell_thickness_m": c.sizes.shell_thickness,
+        "max_inertial_number": inertial, "density_scaling": 1.0,
+        "time_step_s": omega.dt, "wall_time_s": time.time() - wall0,
+    }
+
+
+def filament_geometry(omega, ids):
+    """The scanner on the particles below the outlet: width profile, mean width, middle cross-section."""
+    profile, width = scanner.scan(omega, ids, z_max=0.0)
+    below = [omega.bodies[i] for i in ids if omega.bodies[i].state.pos[2] < 0.0]
+    section = {"area": 0.0, "width": 0.0, "height": 0.0}
+    if below:
+        pos = np.array([b.state.pos for b in below])
+        rad = np.array([b.shape.radius for b in below])
+        middle = 0.5 * (np.min(pos[:, 0]) + np.max(pos[:, 0]))
+        section = scanner.section_contour(pos, rad, middle)
+        section.pop("edges")
+    return {"filament_mean_width_m": width, "width_profile": [[s.center, s.width] for s in profile],
+            "middle_section": section}
+
+
+def clogging(t, force, extruded, bulk_density, piston_speed, window=0.5, flow_fraction=0.1):
+    """The verdict of the module doc, with the numbers it rests on."""
+    t, force, extruded = map(np.asarray, (t, force, extruded))
+    late = t >= t[-1] * (1 - window)
+    displaced = bulk_density * math.pi * (BARREL_DIAMETER / 2) ** 2 * piston_speed  # [kg/s]
+    outflow = np.polyfit(t[late], extruded[late], 1)[0] if late.sum() >= 2 else 0.0
+    force_slope = np.polyfit(t[late], force[late], 1)[0] if late.sum() >= 2 else 0.0
+    return {"clogged": bool(outflow < flow_fraction * displaced and force_slope > 0),
+            "outflow_kg_per_s": float(outflow), "displaced_kg_per_s": float(displaced),
+            "force_slope_N_per_s": float(force_slope), "window_fraction": window, "flow_fraction": flow_fraction}
+
+
+# --- the extrusion in the registry: what a dataset may hold of it, and how a run predicts it --------------
+
+_RECORD = (0.0, EXTRUSION_RECORD)
+_BARREL_MASS = DENSEST_INGREDIENT * math.pi * BARREL_DIAMETER ** 2 / 4 * BARREL_LENGTH
+
+
+class ExtrusionTest(Experiment):
+    """Piston extrusion through a 45-degree nozzle (paper Secs. 2.4, 3.3.2): piston force and extruded mass
+    against time, the clogging verdict, the filament's width. One run per (mix, nozzle [mm]); the model's
+    ``nozzles`` are extruded for every mix of the dataset besides its own."""
+    name = "extrusion"
+    observables = (
+        Observable("extrusion_force", "extrusion", {"N": 1.0, "kN": 1e3}, 0.0, math.inf, "a piston pushes",
+                   nozzle=NOZZLE_RANGE, times=_RECORD, written=("N", 2)),
+        Observable("extruded_mass", "extrusion", {"kg": 1.0, "g": 1e-3}, 0.0, _BARREL_MASS,
+                   "from nothing to a full 50 x 300 mm barrel of the densest ingredient", nozzle=NOZZLE_RANGE,
+                   times=_RECORD, written=("g", 2)),
+        Observable("clogging", "extrusion", {"flag": 1.0}, 0.0, 1.0, "clogged: 1, not: 0", nozzle=NOZZLE_RANGE,
+                   flag=True),
+        Observable("filament_width", "extrusion", LENGTH, 0.0, BELT_WIDTH, "above nothing, at most the 200 mm belt",
+                   open_low=True, nozzle=NOZZLE_RANGE),
+    )
+    presets = PRESETS
+    estimate_s = {"test": 22, "quick": 50, "paper": 4600}  # [s], as the slump's (experiments/slump.py)
+    script = "extrude.py"
+    result_file = "extrusion.json"
+    # The synthetic design (extrudem.synth): (mix, nozzle mm) sampled at times [s]; M1's extrusions cost twice
+    # those of M3 at `test` (46 s against 18 s).
+    synthetic = {"test": dict(runs=(("M2", 30), ("M3", 25)), times=(0.4, 0.8, 1.2)),
+                 "quick": dict(runs=(("M2", 30), ("M3", 25)), times=(0.5, 1.0, 1.5, 2.0)),
+                 "paper": dict(runs=(("M1", 20), ("M2", 25), ("M3", 30)), times=(3.0, 6.0, 9.0, 12.0, 15.0))}
+
+    def runs(self, observations, model):
+        keys = {(o.mix, d) for o in observations for d in model.nozzles}
+        for o in observations:
+            if o.experiment in self.observable_names:
+                require(f"nozzle of a {o.experiment} observation of {o.mix}", o.nozzle, o.nozzle == o.nozzle, "stated")
+                keys.add(self.key(o))
+        return keys
+
+    def key(self, o):
+        return (o.mix, int(round(o.nozzle * 1e3)))
+
+    def folder(self, key):
+        return f"extrude-{key[0]}-D{key[1]}"
+
+    def arguments(self, key, model):
+        return ["--nozzle", key[1], "--piston-speed", model.piston_speed, "--conveyor-speed", model.conveyor_speed]
+
+    def predict(self, o, r):
+        if o.experiment == "clogging":
+            return float(r["clogged"]), ""
+        if o.experiment == "filament_width":
+            w = r["filament_mean_width_m"]
+            return (None, "filament too short to measure") if w is None else (w, "")
+        series = r["piston_force_N"] if o.experiment == "extrusion_force" else r["extruded_mass_kg"]
+        if math.isnan(o.time):
+            return float(np.max(series)), "largest over the run"
+        t = np.asarray(r["time_s"], float)
+        value = float(np.interp(o.time, t, np.asarray(series, float)))
+        return value, (f"extrapolated: the run ends at {t[-1]:.1f} s" if o.time > t[-1] + 1e-9 else "")
+
+    def continuum(self, name, mix, time=math.nan, nozzle=math.nan, piston_speed=PISTON_SPEED):
+        """Benbow-Bridgwater's steady piston force (extrudem.continuum.extrusion_force) for the force."""
+        if name != "extrusion_force" or math.isnan(nozzle):
+            return math.nan
+        return continuum.extrusion_force(mix.rheology.dynamic_yield_stress, mix.rheology.plastic_viscosity, nozzle,
+                                         piston_speed=piston_speed)
+
+    def design(self, preset):
+        from ..data import Observation
+        d = self.synthetic[check_preset(preset)]
+        out = []
+        for mix, nozzle in d["runs"]:
+            out += [Observation("extrusion_force", mix, nozzle * 1e-3, t, math.nan, math.nan, "", "", "")
+                    for t in d["times"]]
+            out.append(Observation("extruded_mass", mix, nozzle * 1e-3, d["times"][-1], math.nan, math.nan, "", "", ""))
+        return out
+
+    def report(self, ctx):
+        return [Section("Extrusion force", lambda path: _force_figure(ctx, path), "force.png"),
+                Section("Filament width", lambda path: _width_figure(ctx, path), "width.png"),
+                Section("Clogging", lambda path: _clogging_figure(ctx, path), "clogging.png"),
+                Section("Extrusion: DEM beside Benbow&ndash;Bridgwater", table=beside_continuum(self, ctx),
+                        csv="extrusion")]
+
+
+def _ratio(d_mm):
+    return d_mm / D_MAX_MM
+
+
+def beside_continuum(experiment, ctx):
+    import pandas as pd
+    speed = getattr(ctx.model, "piston_speed", PISTON_SPEED)
+    rows = []
+    for (mix, d), r in sorted(ctx.results.items()):
+        rows.append({"mix": mix, "nozzle_mm": d, "ratio": _ratio(d), "dem_final_force_N": r["piston_force_N"][-1],
+                     "dem_max_force_N": max(r["piston_force_N"]), "clogged": r["clogged"],
+                     "benbow_bridgwater_N": experiment.continuum("extrusion_force", ctx.mixes[mix], nozzle=d * 1e-3,
+                                                                 piston_speed=speed),
+                     "filament_mean_width_mm": None if r["filament_mean_width_m"] is None
+                     else 1e3 * r["filament_mean_width_m"]})
+    return pd.DataFrame(rows)
+
+
+def _force_figure(ctx, path):
+    """Force against time per nozzle, one panel per mix."""
+    from ..report import pyplot, save
+    plt = pyplot()
+    names = sorted(ctx.mixes)
+    fig, axes = plt.subplots(1, len(names), figsize=(4 * len(names), 3.4), squeeze=False)
+    for ax, m in zip(axes[0], names):
+        for (mix, d), r in sorted(ctx.results.items()):
+            if mix == m:
+                ax.plot(r["time_s"], r["piston_force_N"], label=f"D{d} (ratio {_ratio(d):.1f})")
+        for o in ctx.observations:
+            if o.experiment == "extrusion_force" and o.mix == m:
+                t = o.time if o.time == o.time else 0.0
+                ax.plot([t], [o.value], "k^" if o.bound == "lower" else "ko", ms=7)
+        for o in ctx.reference:
+            if o.experiment == "extrusion_force" and o.mix == m and o.value == o.value:
+                ax.plot([o.time], [o.value], "s", color="tab:orange", ms=6)
+        ax.set_title(m)
+        ax.set_xlabel("time [s]")
+        ax.set_yscale("symlog", linthresh=1.0)
+    axes[0][0].set_ylabel("piston force [N]")
+    axes[0][0].set_title(f"{names[0]}  (black: measured, orange: paper's DEM)", fontsize=9)
+    axes[0][0].legend(fontsize=7)
+    save(fig, path)
+
+
+def _width_figure(ctx, path):
+    """Filament width against the nozzle ratio."""
+    from ..report import pyplot, save
+    plt = pyplot()
+    fig, ax = plt.subplots(figsize=(5, 3.4))
+    for m in sorted(ctx.mixes):
+        pts = sorted((_ratio(d), r["filament_mean_width_m"]) for (mix, d), r in ctx.results.items()
+                     if mix == m and r["filament_mean_width_m"] is not None)
+        if pts:
+            ax.plot(*zip(*[(a, 1e3 * w) for a, w in pts]), "o-", label=f"{m} DEM")
+    for o in ctx.observations:
+        if o.experiment == "filament_width":
+            ax.plot([_ratio(o.nozzle * 1e3)], [o.value * 1e3], "k^" if o.bound == "lower" else "kx", ms=8)
+    ax.set_xlabel("nozzle ratio D / d_max")
+    ax.set_ylabel("filament width [mm]  (kx: measured)")
+    ax.legend(fontsize=7)
+    save(fig, path)
+
+
+def _clogging_figure(ctx, path):
+    """Clogging map: nozzle ratio x fineness modulus."""
+    from ..report import pyplot, save
+    plt = pyplot()
+    fig, ax = plt.subplots(figsize=(5, 3.4))
+    for (mix, d), r in ctx.results.items():
+        ax.scatter([_ratio(d)], [ctx.mixes[mix].fineness_modulus], s=160, c="tab:red" if r["clogged"] else "tab:green",
+                   alpha=0.6)
+    for o in ctx.observations:
+        if o.experiment == "clogging":
+            ax.scatter([_ratio(o.nozzle * 1e3)], [ctx.mixes[o.mix].fineness_modulus], s=40,
+                       marker="x" if o.value else "+", c="k")
+    ax.set_xlabel("nozzle ratio D / d_max")
+    ax.set_ylabel("fineness modulus")
+    ax.set_title("DEM: red clogged, green flowing; measured: x clogged, + flowing", fontsize=8)
+    save(fig, path)
+
+
+EXPERIMENT = ExtrusionTest()
