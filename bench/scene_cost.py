@@ -19,7 +19,8 @@ from yade import O
 import yade
 import yade.timing
 
-from extrudem import extrusion, scenario_io, scene, slump
+from extrudem import scenario_io, scene
+from extrudem.experiments import extrusion, slump
 
 parser = argparse.ArgumentParser(prog="scene_cost.py")
 parser.add_argument("--scenario", choices=("slump", "extrusion"), default="slump")

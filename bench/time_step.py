@@ -17,7 +17,8 @@ import time
 
 from yade import O
 
-from extrudem import extrusion, hcss, slump
+from extrudem import hcss
+from extrudem.experiments import extrusion, slump
 
 parser = argparse.ArgumentParser(prog="time_step.py")
 parser.add_argument("--scenario", choices=("slump", "extrusion"), default="slump")
