@@ -155,7 +155,6 @@ def no_campaign(monkeypatch):
     """``extrudem compare`` in this process, with a campaign that fails the test if it is ever started."""
     from extrudem import campaign
     started = []
-    monkeypatch.setenv("EXTRUDEM_IN_ENV", "1")  # already under YADE's python: no re-exec
     monkeypatch.setattr(campaign, "run", lambda *a, **k: started.append(a) or pytest.fail("a campaign started"))
     return started
 

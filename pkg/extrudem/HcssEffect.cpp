@@ -17,6 +17,14 @@ void hcssRequire(bool ok, const char* klass, const char* attribute, Real value, 
 	throw std::invalid_argument(msg.str());
 }
 
+void hcssRequireStrength(const HcssEffect& e, Real value, const char* klass, const char* units)
+{
+	std::ostringstream range;
+	range.precision(6);
+	range << "in [" << e.strengthRange[0] << ", " << e.strengthRange[1] << "]" << (*units ? " " : "") << units;
+	hcssRequire(value >= e.strengthRange[0] && value <= e.strengthRange[1], klass, e.strength.c_str(), value, range.str().c_str());
+}
+
 namespace {
 	using EffectList = std::vector<shared_ptr<HcssEffect>>;
 

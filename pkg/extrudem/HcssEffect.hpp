@@ -67,6 +67,8 @@ public:
 		"is a wall. A subclass validates its own parameters.",
 		((bool, enabled, true, , "Switch the effect off without removing it."))
 		((bool, atWalls, true, , "Apply the effect at particle–wall contacts too."))
+		((std::string, strength, "", Attr::readonly, "Name of the attribute that is the effect's strength: the one a diagnosis probes and fits (set by each subclass)."))
+		((Vector2r, strengthRange, Vector2r(0, 0), Attr::readonly, "Physical range [low, high] of the strength, in its attribute's units (set by each subclass; the class refuses values outside it)."))
 	);
 	// clang-format on
 };
@@ -74,5 +76,7 @@ REGISTER_SERIALIZABLE(HcssEffect);
 
 //! Throws std::invalid_argument (Python ValueError): "<Class>.<attribute>=<value>: must be <range>".
 void hcssRequire(bool ok, const char* klass, const char* attribute, Real value, const char* range);
+//! hcssRequire for the strength: ``value`` in the effect's ``strengthRange``, the message naming it.
+void hcssRequireStrength(const HcssEffect& effect, Real value, const char* klass, const char* units);
 
 } // namespace yade

@@ -71,24 +71,24 @@ def cmd_extrude(args):
     _exec(argv, runtime.yade_environment())
 
 
-def _in_yade_env():
-    """Re-run this command under Debian's python3 with YADE's paths (the effects catalogue imports yade)."""
-    if os.environ.get("EXTRUDEM_IN_ENV") != "1":
-        runtime.run_setup(quiet=True)
-        env = runtime.yade_environment()
-        env["EXTRUDEM_IN_ENV"] = "1"
-        _exec([runtime.PYTHON, "-m", "extrudem", *sys.argv[1:]], env)
+def _effects(items):
+    """The --effect options as a specification, checked against the plugin's classes (a short YADE subprocess:
+    this process does not import yade) before anything runs; returns (spec, catalogue)."""
+    from . import effects
+    text = ",".join(items)
+    known = effects.catalogue_via_yade(text)
+    return effects.parse(text, known), known
 
 
 def cmd_compare(args):
-    _in_yade_env()
-    from . import data, effects, pipeline, study
+    from . import data, pipeline, study
     from .validate import ParameterError
     try:
-        pipeline.load(args.data)  # a malformed dataset stops here, before anything is written
+        pipeline.load(args.data)  # a malformed dataset stops here, before anything is written or set up
+        runtime.run_setup(quiet=True)
         extra = () if args.extra_nozzles.strip() in ("", "none") else tuple(
             int(x) for x in args.extra_nozzles.split(","))
-        model = study.Model(args.preset, args.seed, effects.parse(",".join(args.effect)), nozzles=extra)
+        model = study.Model(args.preset, args.seed, _effects(args.effect)[0], nozzles=extra)
         outcome = pipeline.compare(args.data, model, args.out, workers=args.workers, ledger_path=args.ledger,
                                    runs=args.runs, scheduler=args.scheduler, dry_run=args.dry_run)
     except (data.DataError, ParameterError) as e:
@@ -104,11 +104,11 @@ def cmd_compare(args):
 
 
 def cmd_synth(args):
-    _in_yade_env()
-    from . import effects, synth
+    runtime.run_setup(quiet=True)
+    from . import synth
     from .validate import ParameterError
     try:
-        spec = effects.parse(",".join(args.effect))
+        spec = _effects(args.effect)[0]
         outcome = synth.synth_many([(spec, args.out, args.key)], args.noise, args.seed, preset=args.preset,
                                    workers=args.workers, scheduler=args.scheduler, dry_run=args.dry_run)
     except ParameterError as e:
@@ -122,13 +122,14 @@ def cmd_synth(args):
 
 
 def cmd_diagnose(args):
-    _in_yade_env()
     from . import data, diagnose, pipeline
     from .validate import ParameterError
     try:
-        pipeline.load(args.data)  # a malformed dataset stops here, before anything is written
+        pipeline.load(args.data)  # a malformed dataset stops here, before anything is written or set up
+        runtime.run_setup(quiet=True)
         s = diagnose.diagnose(args.data, args.preset, args.out, seed=args.seed, scatter_seeds=args.scatter_seed or (3, 4),
-                              refine=args.refine, workers=args.workers, scheduler=args.scheduler, dry_run=args.dry_run)
+                              refine=args.refine, workers=args.workers, scheduler=args.scheduler, dry_run=args.dry_run,
+                              catalogue=_effects([])[1])
     except (data.DataError, ParameterError) as e:
         print(f"extrudem diagnose: {e}", file=sys.stderr)
         return 2

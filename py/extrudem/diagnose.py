@@ -1,12 +1,18 @@
 """``extrudem diagnose``: where the model fails, which catalogue effect is missing, and the comparison
 rerun with it (the statistics are in extrudem.diagnosis).
 
-Runs, all under ``<runs>/runs`` (``runs`` defaults to ``out``) and shared by every dataset diagnosed with
-the same ``runs`` folder:
+The diagnosis asks a *simulator* for predictions: a callable taking [(case, model version)] and returning,
+for each, the predictions (an array over the case's observations in use, nan where a run gives none). The
+default, :class:`YadeSimulator`, runs the campaigns (extrudem.study) under ``<runs>/runs``; a test can hand
+in any function of the model version, and so test the diagnosis without YADE. The candidates come as a
+catalogue {name: effects.Candidate} (name, strength attribute, default, physical range): by default the
+plugin's classes, read through a YADE subprocess.
+
+Runs (``runs`` defaults to ``out``), shared by every dataset diagnosed with the same ``runs`` folder:
 
 1. the baseline at the packing seed, and at two more seeds for the packing scatter;
 2. two signature runs per catalogue effect on the baseline's packing, at its class's default strength and at
-   twice it (or the upper end of the range its docstring states, if lower); the fit spans up to the larger;
+   twice it (or the upper end of its physical range, if lower); the fit spans up to the larger;
 3. confirmation: the claimed effect(s) at the fitted strength(s), on the same packing. For one effect
    the confirmed run joins its signature and the fit is redone, up to ``refine`` times, until the
    strength moves by less than 5 %.
@@ -16,7 +22,6 @@ the two versions with their error plot, and ``diagnosis.html`` / ``diagnosis.jso
 """
 import html
 import math
-import re
 import shutil
 import tempfile
 import time
@@ -46,16 +51,13 @@ class Probe:
         return {name: {self.attribute: value}}
 
 
-def probes():
-    """{effect: Probe}: runs at the class's default strength and at twice it, or at the upper end of the range
-    the attribute's docstring states ("in [a, b]") when that is lower; the fit up to the larger."""
-    import yade
+def probes(catalogue):
+    """{effect: Probe} of a catalogue {name: effects.Candidate}: runs at the class's default strength and at
+    twice it, or at the upper end of its physical range when that is lower; the fit up to the larger."""
     out = {}
-    for name, (cls, attr, doc) in effects.catalogue().items():
-        default = float(getattr(getattr(yade, cls)(), attr))
-        stated = re.search(r"in \[\s*([-+0-9.e]+)\s*,\s*([-+0-9.e]+)\s*\]", doc)
-        upper = min(2 * default, float(stated.group(2))) if stated else 2 * default
-        out[name] = Probe(attr, (default, upper) if upper > default else (default,), max(upper, default))
+    for name, c in catalogue.items():
+        upper = min(2 * c.default, c.high)
+        out[name] = Probe(c.attribute, (c.default, upper) if upper > c.default else (c.default,), max(upper, c.default))
     return out
 
 
@@ -66,6 +68,22 @@ def _round(x):
 def _predict(used, model, runs):
     p = study.predictor(study.load(used, model, runs))
     return np.array([np.nan if v is None else v for v in (p(o)[0] for o in used)], float)
+
+
+class YadeSimulator:
+    """The model run in YADE: one campaign per batch (extrudem.study.run_sets) under ``runs``, on ``workers``
+    local processes or the Dask cluster at ``scheduler``; predictions read from the finished runs."""
+
+    def __init__(self, runs, workers=2, scheduler=None, progress=print):
+        self.runs, self.workers, self.scheduler, self.progress = Path(runs), workers, scheduler, progress
+
+    def __call__(self, pairs):
+        study.run_sets([(c.observations, m, c.data_dir) for c, m in pairs], self.runs, self.workers, self.progress,
+                       self.scheduler)
+        return [_predict(c.used, m, self.runs) for c, m in pairs]
+
+    def plan(self, pairs):
+        return study.plan([(c.observations, m, c.data_dir) for c, m in pairs], self.runs)
 
 
 class Case:
@@ -82,9 +100,6 @@ class Case:
     def model(self, seed=None, spec=None):
         return study.Model(self.preset, self.seed if seed is None else seed, spec or {}, nozzles=(), inputs=self.inputs)
 
-    def predict(self, model, runs):
-        """Predictions of ``model`` for the observations in use."""
-        return _predict(self.used, model, runs)
 
 
 def diagnose(data_dir, preset, out, **options):
@@ -94,40 +109,44 @@ def diagnose(data_dir, preset, out, **options):
 
 
 def diagnose_many(cases, preset, seed=1, scatter_seeds=(3, 4), workers=2, progress=print, tolerance=0.1, refine=2,
-                  candidates=None, runs=None, scheduler=None, dry_run=False):
+                  candidates=None, runs=None, scheduler=None, dry_run=False, simulator=None, catalogue=None,
+                  reports=True):
     """Diagnose several datasets [(data_dir, out)], their runs batched together (and shared where the datasets
-    share the model's inputs). Runs go under ``runs`` (default: the first ``out``). Returns the summaries."""
+    share the model's inputs). Runs go under ``runs`` (default: the first ``out``). ``simulator``: see the
+    module doc (default YadeSimulator); ``catalogue``: {name: effects.Candidate} (default: the plugin's);
+    ``reports``: the comparison report of each version (needs the YADE simulator's runs). Returns the summaries."""
     t0 = time.time()
     cases = [Case(d, o, preset, seed) for d, o in cases]
     runs = cases[0].out if runs is None else Path(runs).resolve()
+    simulator = simulator or YadeSimulator(runs, workers, scheduler, progress)
+    catalogue = probes(catalogue if catalogue is not None else effects.catalogue_via_yade())
     if dry_run:  # the first batch: what follows depends on what it finds
-        return study.plan([(c.observations, m, c.data_dir) for c, m in _first_batch(cases, scatter_seeds, candidates)],
-                          runs)
+        return simulator.plan(_first_batch(cases, scatter_seeds, candidates, catalogue))
     with results.exclusive([runs] + [c.out for c in cases], "extrudem diagnose"):
-        return _diagnose(cases, runs, t0, seed, scatter_seeds, (workers, scheduler), progress, tolerance, refine,
-                         candidates)
+        found = _diagnose(cases, simulator, seed, scatter_seeds, refine, candidates, catalogue, tolerance)
+        where = (workers, scheduler) if reports else None
+        return [_finish(c, catalogue, runs, scatter_seeds, where, progress, tolerance, time.time() - t0)
+                for c in found]
 
 
-def _first_batch(cases, scatter_seeds, candidates, catalogue=None):
+def _first_batch(cases, scatter_seeds, candidates, catalogue):
     """[(case, model)]: the base model at every packing seed, and every candidate's probes."""
-    catalogue = catalogue or probes()
     probed = [(n, x) for n in sorted(candidates or catalogue) for x in catalogue[n].strengths]
     return [(c, m) for c in cases for m in [c.model()] + [c.model(x) for x in scatter_seeds] +
             [c.model(spec=catalogue[n].spec(n, x)) for n, x in probed]]
 
 
-def _diagnose(cases, runs, t0, seed, scatter_seeds, where, progress, tolerance, refine, candidates):
-    """``where``: (local workers, Dask scheduler or None), passed to every campaign."""
-    catalogue = probes()
+def _diagnose(cases, simulate, seed, scatter_seeds, refine, candidates, catalogue, tolerance):
+    """The statistics of every case on the simulator's predictions; returns the cases, fitted and confirmed."""
     names = sorted(candidates or catalogue)
+    first = _first_batch(cases, scatter_seeds, candidates, catalogue)
+    predicted = {(id(c), m.seed, m.effects_text): p for (c, m), p in zip(first, simulate(first))}
 
-    def run(pairs):  # [(case, model)] in one batch
-        study.run_sets([(c.observations, m, c.data_dir) for c, m in pairs], runs, where[0], progress, where[1])
-
-    run(_first_batch(cases, scatter_seeds, candidates, catalogue))
+    def prediction(c, m):
+        return predicted[id(c), m.seed, m.effects_text]
     for c in cases:
         c.out.mkdir(parents=True, exist_ok=True)
-        seeds = [c.predict(c.model(x), runs) for x in [seed, *scatter_seeds]]
+        seeds = [prediction(c, c.model(x)) for x in [seed, *scatter_seeds]]
         c.keep = np.all(np.isfinite(seeds), axis=0)
         c.used = [o for o, k in zip(c.used, c.keep) if k]
         seeds = [p[c.keep] for p in seeds]
@@ -138,7 +157,7 @@ def _diagnose(cases, runs, t0, seed, scatter_seeds, where, progress, tolerance, 
         c.r0 = diagnosis.residuals(c.used, c.p0)
         c.findings = diagnosis.structure(c.used, c.r0 / c.sigma, {m: x.fineness_modulus for m, x in c.mixes.items()})
         c.signatures = {n: diagnosis.Signature(n, list(catalogue[n].strengths), [
-            c.predict(c.model(spec=catalogue[n].spec(n, x)), runs) - c.p0 for x in catalogue[n].strengths],
+            prediction(c, c.model(spec=catalogue[n].spec(n, x)))[c.keep] - c.p0 for x in catalogue[n].strengths],
             catalogue[n].limit) for n in names}
         c.ranking = diagnosis.rank(c.used, c.p0, c.sigma, list(c.signatures.values()))
         if c.ranking.claimed:
@@ -149,11 +168,9 @@ def _diagnose(cases, runs, t0, seed, scatter_seeds, where, progress, tolerance, 
         todo = [c for c in cases if c.pending]
         if not todo:
             break
-        specs = {id(c): {e: {catalogue[e].attribute: x} for e, x in zip(c.ranking.claimed, c.pending)} for c in todo}
-        run([(c, c.model(spec=specs[id(c)])) for c in todo])
-        for c in todo:
-            model = c.model(spec=specs[id(c)])
-            p = c.predict(model, runs)
+        pairs = [(c, c.model(spec={e: {catalogue[e].attribute: x} for e, x in zip(c.ranking.claimed, c.pending)}))
+                 for c in todo]
+        for (c, model), p in zip(pairs, simulate(pairs)):  # predicted over c.used as it now stands
             c.history.append({"strengths": list(c.pending), "chi2": diagnosis.chi2(c.used, p, c.sigma)})
             c.confirmed, done = (model, p), c.pending
             c.pending = None
@@ -163,7 +180,7 @@ def _diagnose(cases, runs, t0, seed, scatter_seeds, where, progress, tolerance, 
                 new = _round(diagnosis.fit_one(c.used, c.p0, c.sigma, c.signatures[e]).strengths[0])
                 if abs(new - done[0]) > REFINE_TOLERANCE * max(abs(done[0]), 1e-12):
                     c.pending = [new]
-    return [_finish(c, catalogue, runs, scatter_seeds, where, progress, tolerance, time.time() - t0) for c in cases]
+    return cases
 
 
 def _finish(c, catalogue, runs, scatter_seeds, where, progress, tolerance, seconds):
@@ -171,13 +188,15 @@ def _finish(c, catalogue, runs, scatter_seeds, where, progress, tolerance, secon
     versions = [("base", c.model(), c.p0)]
     if c.confirmed:
         versions.append(("+ " + " + ".join(c.ranking.claimed), *c.confirmed))
-    errors = [diagnosis.errors(c.used, p, c.sigma, len(m.effects)) for _, m, p in versions]
     ledger_path = c.out / "ledger.csv"
-    for (label, m, _), err in zip(versions, errors):
-        ledger.record(ledger_path, label, m.effects_text, c.preset, c.seed, len(c.used), err["chi2"],
-                      err["reduced_chi2"], err["mean_relative_error"], err["failing"], c.data_dir)
+
+    def predictor(p):
+        at = {id(o): v for o, v in zip(c.used, p)}
+        return lambda o: (at[id(o)], "")
+    errors = [pipeline.record_version(ledger_path, c.used, predictor(p), m, c.data_dir, tolerance, c.scatter, label)
+              for label, m, p in versions]
     reports = {}
-    for label, m, _ in versions:
+    for label, m, _ in ([] if where is None else versions):
         folder = c.out / ("compare-base" if label == "base" else "compare-" + m.tag)
         pipeline.compare(c.data_dir, m, folder, workers=where[0], progress=progress, tolerance=tolerance, runs=runs,
                          scheduler=where[1])

@@ -1,14 +1,34 @@
 """The catalogue of physical effects: every YADE class derived from HcssEffect that our plugin holds.
 
 An effect is named by its class name without ``Hcss``, in lower case with hyphens
-(``HcssWallSlip`` -> ``wall-slip``); its *strength* is the first attribute the class declares
-(``HcssWallSlip.yieldStress``). A new effect class in ``pkg/extrudem/effects/`` is in the catalogue
-after the plugin's rebuild; nothing here needs changing. Specifications are written
-``NAME=VALUE`` (the strength), ``NAME.attribute=VALUE`` (any attribute), several joined by commas.
+(``HcssWallSlip`` -> ``wall-slip``); its *strength* is the attribute the class names in its ``strength``
+attribute (``HcssWallSlip.strength == "yieldStress"``), with its physical range in ``strengthRange`` and its
+default the class's own value. A new effect class in ``pkg/extrudem/effects/`` is in the catalogue after the
+plugin's rebuild; nothing here needs changing. Specifications are written ``NAME=VALUE`` (the strength),
+``NAME.attribute=VALUE`` (any attribute), several joined by commas.
+
+``catalogue()`` reads the classes inside YADE; outside it (the ``extrudem`` command, the diagnosis) the same
+catalogue comes as data from a short YADE subprocess (``catalogue_via_yade``), which also checks a
+specification against the classes, so bad input is refused before a campaign starts.
 """
+import json
 import re
+import subprocess
+from dataclasses import dataclass
 
 from .validate import ParameterError
+
+
+@dataclass(frozen=True)
+class Candidate:
+    """One effect of the catalogue: its name, YADE class, strength attribute, the class's default strength and
+    the strength's physical range [low, high] (the class's ``strengthRange``)."""
+    name: str
+    cls: str
+    attribute: str
+    default: float
+    low: float
+    high: float
 
 
 def _kebab(class_name):
@@ -16,21 +36,42 @@ def _kebab(class_name):
 
 
 def catalogue():
-    """{name: (class name, strength attribute, its docstring)} of the effects YADE has loaded."""
+    """{name: Candidate} of the effects YADE has loaded (inside YADE's Python)."""
     import yade
     from yade import system
     out = {}
     for cls in sorted(system.childClasses("HcssEffect")):
         obj = getattr(yade, cls)()
-        strength = next(iter(obj.dict()))
-        doc = getattr(type(obj), strength).__doc__ or ""
-        out[_kebab(cls)] = (cls, strength, doc.strip())
+        if not obj.strength or obj.strength not in obj.dict():
+            raise TypeError(f"{cls}: its strength attribute {obj.strength!r} is not one of its attributes")
+        out[_kebab(cls)] = Candidate(_kebab(cls), cls, obj.strength, float(getattr(obj, obj.strength)),
+                                     float(obj.strengthRange[0]), float(obj.strengthRange[1]))
     return out
 
 
-def parse(text):
-    """``"wall-slip=20,thixotropy.rate=0.5"`` -> {name: {attribute: value}} (checked against the catalogue)."""
-    known = catalogue()
+def catalogue_via_yade(spec_text=""):
+    """The catalogue as {name: Candidate}, read by a YADE subprocess (for processes that do not import yade);
+    ``spec_text`` is parsed there too, so a bad specification raises ParameterError here."""
+    from . import runtime
+    script = ("import json, sys; from dataclasses import asdict; from extrudem import effects; "
+              "from extrudem.validate import ParameterError\n"
+              "try:\n    effects.parse(sys.argv[1])\nexcept ParameterError as e:\n    print(json.dumps({'error': str(e)})); sys.exit(0)\n"
+              "print(json.dumps({n: asdict(c) for n, c in effects.catalogue().items()}))")
+    done = subprocess.run([runtime.PYTHON, "-c", script, spec_text], env=runtime.yade_environment(),
+                          capture_output=True, text=True)
+    if done.returncode:
+        raise RuntimeError(f"the effects catalogue could not be read from YADE: {done.stderr.strip()[-500:]}")
+    found = json.loads(done.stdout.strip().splitlines()[-1])
+    if "error" in found:
+        raise ParameterError(found["error"])
+    return {n: Candidate(**c) for n, c in found.items()}
+
+
+def parse(text, known=None):
+    """``"wall-slip=20,thixotropy.rate=0.5"`` -> {name: {attribute: value}} (checked against the catalogue:
+    inside YADE by the classes themselves; with ``known``, a catalogue as data, by name and strength range)."""
+    inside = known is None
+    known = catalogue() if inside else known
     spec = {}
     for item in [t.strip() for t in (text or "").split(",") if t.strip()]:
         if "=" not in item:
@@ -43,8 +84,12 @@ def parse(text):
             number = float(value)
         except ValueError:
             raise ParameterError(f"effect {name}={value!r}: must be a number") from None
-        spec.setdefault(name, {})[attribute or known[name][1]] = number
-    instances(spec)  # the classes check their own ranges now, before any simulation
+        c = known[name]
+        if not attribute and not c.low <= number <= c.high:
+            raise ParameterError(f"effect {name}: {c.cls}.{c.attribute}={number:g}: must be in [{c.low:g}, {c.high:g}]")
+        spec.setdefault(name, {})[attribute or c.attribute] = number
+    if inside:
+        instances(spec)  # the classes check their own ranges now, before any simulation
     return spec
 
 
@@ -59,7 +104,7 @@ def instances(spec):
     known = catalogue()
     out = []
     for name, attrs in sorted(spec.items()):
-        cls = known[name][0]
+        cls = known[name].cls
         try:
             out.append(getattr(yade, cls)(**attrs))
         except (ValueError, RuntimeError) as e:

@@ -58,21 +58,35 @@ def with_inputs(model, data_dir):
     return model if model.inputs else dataclasses.replace(model, inputs=mix.inputs_digest(data_dir))
 
 
-def record_version(ledger_path, observations, predict, model, data_dir, tolerance=0.1):
-    """Put ``model``'s errors on the dataset into the ledger. The uncertainty is the measurement's, plus the
-    packing scatter if a diagnosis.json beside the ledger states it (so the rows of a diagnosed dataset compare)."""
+def ledger_sigma(observations, tolerance=0.1, scatter=None):
+    """The ledger's one uncertainty rule, the same for every version it records (so its rows compare):
+    σ² = σ_meas² + 2 (s_g |y|)², σ_meas the stated uncertainty (or ``tolerance`` × the value), y the measured
+    value, s_g the relative packing scatter of the observation's run ({group: s}, extrudem.diagnosis.seed_scatter,
+    as a diagnosis states it); without a scatter, σ_meas alone."""
+    import numpy as np
+    from . import diagnosis
+    sigma = diagnosis.measurement_sigma(observations, tolerance)
+    if scatter:
+        measured = np.array([o.value for o in observations], float)
+        sigma = np.sqrt(sigma ** 2 + 2 * diagnosis.scatter_sigma(observations, measured, scatter) ** 2)
+    return sigma
+
+
+def record_version(ledger_path, observations, predict, model, data_dir, tolerance=0.1, scatter=None, label=None):
+    """Put ``model``'s errors on the dataset into the ledger (the one writer of ledger rows). ``predict``:
+    observation -> (value or None, note); ``scatter``: the packing scatter ({group: relative}), by default the
+    one a diagnosis.json beside the ledger states. Returns the row's errors (extrudem.diagnosis.errors)."""
     import json
     import numpy as np
     from . import diagnosis, ledger
     used = [o for o in diagnosis.usable(observations) if predict(o)[0] is not None]
     p = np.array([predict(o)[0] for o in used], float)
-    sigma = diagnosis.measurement_sigma(used, tolerance)
     beside = Path(ledger_path).parent / "diagnosis.json"
-    scatter = json.loads(beside.read_text())["seed_scatter"] if beside.is_file() else None
-    if scatter:
-        sigma = np.sqrt(sigma ** 2 + 2 * diagnosis.scatter_sigma(used, p, scatter) ** 2)
-    err = diagnosis.errors(used, p, sigma, len(model.effects))
-    label = "base" if not model.effects else "+ " + model.effects_text
+    if scatter is None and beside.is_file():
+        scatter = json.loads(beside.read_text())["seed_scatter"]
+    err = diagnosis.errors(used, p, ledger_sigma(used, tolerance, scatter), len(model.effects))
+    label = label or ("base" if not model.effects else "+ " + model.effects_text)
     ledger.record(ledger_path, label, model.effects_text, model.preset, model.seed, len(used), err["chi2"],
                   err["reduced_chi2"], err["mean_relative_error"], err["failing"], data_dir,
-                  sigma="measurement and packing scatter" if scatter else "measurement only")
+                  sigma="measurement and packing scatter (scaled by the measured value)" if scatter else "measurement only")
+    return err

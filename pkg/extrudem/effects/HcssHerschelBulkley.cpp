@@ -8,7 +8,7 @@ public:
 	void adjustStrength(const HcssKinematics& k, const HcssPhys& phys, HcssStrength& s, Real* state) const override;
 	void postLoad(HcssHerschelBulkley&);
 	// clang-format off
-	YADE_CLASS_BASE_DOC_ATTRS(HcssHerschelBulkley, HcssEffect,
+	YADE_CLASS_BASE_DOC_ATTRS_CTOR(HcssHerschelBulkley, HcssEffect,
 		"Shear-rate dependence of the paste: the Herschel–Bulkley law :math:`\\tau=\\tau_0+K\\dot\\gamma^{\\,n}` "
 		"(Herschel & Bulkley, *Kolloid-Z.* 39 (1926) 291; for concrete de Larrard et al., *Mater. Struct.* 31 "
 		"(1998) 494, who found n > 1, shear thickening) in place of Bingham's :math:`\\tau_0+\\mu_p\\dot\\gamma`. "
@@ -19,7 +19,9 @@ public:
 		":math:`(\\dot\\gamma/\\dot\\gamma_{ref})^{n-1}`. The static and dynamic yield forces are unchanged. "
 		"Strength: ``indexExcess`` :math:`=n-1` (0: Bingham, the base model).",
 		((Real, indexExcess, 0.6, Attr::triggerPostLoad, "Flow index minus one, :math:`n-1` [-], in [-0.7, 1] (> 0 shear thickening, < 0 shear thinning)."))
-		((Real, referenceShearRate, 10.0, Attr::triggerPostLoad, "Shear rate :math:`\\dot\\gamma_{ref}` [1/s] at which the Bingham viscosity :math:`\\mu_p` holds, in [0.01, 1e4] (a rheometer's mid range)."))
+		((Real, referenceShearRate, 10.0, Attr::triggerPostLoad, "Shear rate :math:`\\dot\\gamma_{ref}` [1/s] at which the Bingham viscosity :math:`\\mu_p` holds, in [0.01, 1e4] (a rheometer's mid range).")),
+		/* ctor: the strength and its physical range, as data */
+		strength = "indexExcess"; strengthRange = Vector2r(-0.7, 1);
 	);
 	// clang-format on
 };
@@ -29,7 +31,7 @@ YADE_PLUGIN((HcssHerschelBulkley));
 
 void HcssHerschelBulkley::postLoad(HcssHerschelBulkley&)
 {
-	hcssRequire(indexExcess >= -0.7 && indexExcess <= 1, "HcssHerschelBulkley", "indexExcess", indexExcess, "in [-0.7, 1]");
+	hcssRequireStrength(*this, indexExcess, "HcssHerschelBulkley", "");
 	hcssRequire(
 	        referenceShearRate >= 0.01 && referenceShearRate <= 1e4,
 	        "HcssHerschelBulkley",

@@ -9,7 +9,7 @@ public:
 	void addForces(const HcssKinematics& k, const HcssPhys& phys, HcssForces& f, Real* state) const override;
 	void postLoad(HcssRollingResistance&);
 	// clang-format off
-	YADE_CLASS_BASE_DOC_ATTRS(HcssRollingResistance, HcssEffect,
+	YADE_CLASS_BASE_DOC_ATTRS_CTOR(HcssRollingResistance, HcssEffect,
 		"Rolling resistance of angular aggregates, the elastic–plastic rolling spring of Iwashita & Oda (1998) "
 		"as classified by Ai et al. (2011, *Powder Technol.* 206, 269, model type C without damping). The "
 		"relative rolling rotation :math:`\\Delta\\theta=(\\omega_2-\\omega_1)_t\\,\\Delta t` (tangential part; "
@@ -18,7 +18,9 @@ public:
 		":math:`+M`, body 1 :math:`-M`. Spheres roll freely; angular grains do not, which raises the "
 		"mixture's resistance to flow (Sun et al., Sec. 5).",
 		((Real, coefficient, 0.1, Attr::triggerPostLoad, "Rolling friction coefficient :math:`\\mu_r` [-], in [0, 1]."))
-		((Real, stiffnessRatio, 1.0, Attr::triggerPostLoad, "Rolling stiffness ratio :math:`\\beta_r` [-], > 0."))
+		((Real, stiffnessRatio, 1.0, Attr::triggerPostLoad, "Rolling stiffness ratio :math:`\\beta_r` [-], > 0.")),
+		/* ctor: the strength and its physical range, as data */
+		strength = "coefficient"; strengthRange = Vector2r(0, 1);
 	);
 	// clang-format on
 };
@@ -28,7 +30,7 @@ YADE_PLUGIN((HcssRollingResistance));
 
 void HcssRollingResistance::postLoad(HcssRollingResistance&)
 {
-	hcssRequire(coefficient >= 0 && coefficient <= 1, "HcssRollingResistance", "coefficient", coefficient, "in [0, 1]");
+	hcssRequireStrength(*this, coefficient, "HcssRollingResistance", "");
 	hcssRequire(stiffnessRatio > 0, "HcssRollingResistance", "stiffnessRatio", stiffnessRatio, "> 0");
 }
 

@@ -9,7 +9,7 @@ public:
 	void adjustStrength(const HcssKinematics& k, const HcssPhys& phys, HcssStrength& s, Real* state) const override;
 	void postLoad(HcssThixotropy&);
 	// clang-format off
-	YADE_CLASS_BASE_DOC_ATTRS(HcssThixotropy, HcssEffect,
+	YADE_CLASS_BASE_DOC_ATTRS_CTOR(HcssThixotropy, HcssEffect,
 		"Thixotropy after Roussel (*Cem. Concr. Res.* 36 (2006) 1797): the paste's yield stress carries a "
 		"structural part :math:`\\Delta\\tau=\\lambda\\tau_0` that builds up at rest at the rate "
 		":math:`A_{thix}=\\tau_0/T` and is broken down by flow, "
@@ -22,7 +22,9 @@ public:
 		"Under steady flow the structure tends to :math:`A_{thix}/(\\alpha\\dot\\gamma)`.",
 		((Real, rate, 1.0, Attr::triggerPostLoad, "Structuration rate :math:`A_{thix}` [Pa/s], in [0, 1000] (Roussel: 0.1–0.5 for self-compacting concrete, above 0.5 for thixotropic mixes; printable mixes reach several Pa/s)."))
 		((Real, restBefore, 600.0, Attr::triggerPostLoad, "Rest of the batch before the test [s], in [0, 3600] (default: the ten minutes from mixing to testing)."))
-		((Real, breakdown, 0.005, Attr::triggerPostLoad, "Destruction parameter :math:`\\alpha` [-] per unit shear strain, in [0, 1] (Roussel: 0.005)."))
+		((Real, breakdown, 0.005, Attr::triggerPostLoad, "Destruction parameter :math:`\\alpha` [-] per unit shear strain, in [0, 1] (Roussel: 0.005).")),
+		/* ctor: the strength and its physical range, as data */
+		strength = "rate"; strengthRange = Vector2r(0, 1000);
 	);
 	// clang-format on
 };
@@ -32,7 +34,7 @@ YADE_PLUGIN((HcssThixotropy));
 
 void HcssThixotropy::postLoad(HcssThixotropy&)
 {
-	hcssRequire(rate >= 0 && rate <= 1000, "HcssThixotropy", "rate", rate, "in [0, 1000] [Pa/s]");
+	hcssRequireStrength(*this, rate, "HcssThixotropy", "[Pa/s]");
 	hcssRequire(restBefore >= 0 && restBefore <= 3600, "HcssThixotropy", "restBefore", restBefore, "in [0, 3600] [s]");
 	hcssRequire(breakdown >= 0 && breakdown <= 1, "HcssThixotropy", "breakdown", breakdown, "in [0, 1]");
 }

@@ -1,0 +1,109 @@
+"""extrudem diagnose without YADE: the orchestration (probes, signatures, fit, confirmation, ledger) run on a
+simulator handed in, a closed-form model of the predictions, and a catalogue as data.
+
+The fake model, fixed before the first run: every prediction is a base value times (1 + a seeded 3 %
+packing scatter) times (1 + response), the response linear in each effect's strength with its own pattern
+(``alpha`` moves the slumps, ``beta`` the forces); the data are that model on packing seed 11, which the
+diagnosis never uses (seed 1, scatter from 3 and 4), with 2 % noise. Hidden: alpha at 1.6 (inside its
+range [0, 10], beyond the probes at its default 1 and twice it: the fit must go past the first probe), and
+a null dataset; and beta at 4 on seed 12, beyond both probes (1 and 2) but inside its range. Success: top-1
+right and the hidden strength inside the fit's 68 % interval (stricter than issue 14's 95 %); the null set:
+no claim.
+"""
+import csv
+import math
+
+import numpy as np
+import pytest
+
+from extrudem import data, diagnose, ledger
+from extrudem.effects import Candidate
+
+CATALOGUE = {"alpha": Candidate("alpha", "HcssAlpha", "k", 1.0, 0.0, 10.0),
+             "beta": Candidate("beta", "HcssBeta", "k", 1.0, 0.0, 10.0)}
+ROWS = [("slump", "M3", "", "", 150.0, "mm"), ("slump_flow", "M3", "", "", 380.0, "mm"),
+        ("slump", "M2", "", "", 170.0, "mm"), ("slump_flow", "M2", "", "", 360.0, "mm"),
+        ("extrusion_force", "M3", "25", "0.4", 20.0, "N"), ("extrusion_force", "M3", "25", "0.8", 35.0, "N"),
+        ("extrusion_force", "M3", "25", "1.2", 50.0, "N"), ("extrusion_force", "M2", "30", "1.2", 40.0, "N")]
+RESPONSE = {"alpha": np.array([0.10, 0.05, 0.12, 0.06, 0.0, 0.0, 0.0, 0.0]),
+            "beta": np.array([0.0, 0.0, 0.0, 0.0, 0.08, 0.08, 0.08, 0.08])}
+
+
+def model_values(seed, spec):
+    """The fake model's predictions (SI) for ROWS at packing ``seed`` with effects ``spec``."""
+    base = np.array([r[4] * (1e-3 if r[5] == "mm" else 1.0) for r in ROWS])
+    packing = 1 + 0.03 * np.random.default_rng(seed).standard_normal(len(ROWS))
+    response = sum(RESPONSE[n] * attrs["k"] for n, attrs in spec.items()) if spec else 0.0
+    return base * packing * (1 + response)
+
+
+def write_dataset(folder, spec, seed=11, noise=0.02):
+    values = model_values(seed, spec) * (1 + noise * np.random.default_rng(100 + seed).standard_normal(len(ROWS)))
+    folder.mkdir(parents=True)
+    rheometer = [r for r in csv.DictReader(open(data.BUNDLED / "observations.csv")) if r["experiment"] in data.RHEOMETER]
+    rows = [dict(r) for r in rheometer]
+    for (e, mix, nozzle, t, _, unit), v in zip(ROWS, values):
+        v = v * (1e3 if unit == "mm" else 1.0)
+        rows.append({"experiment": e, "mix": mix, "nozzle_mm": nozzle, "time_s": t, "value": f"{v:.6g}", "unit": unit,
+                     "uncertainty": f"{noise * v:.6g}", "bound": "", "provenance": "constructed (fake model)", "note": ""})
+    with open(folder / "observations.csv", "w", newline="") as f:
+        w = csv.DictWriter(f, data.COLUMNS)
+        w.writeheader()
+        w.writerows(rows)
+    (folder / "mixes.csv").write_text((data.BUNDLED / "mixes.csv").read_text())
+    return folder
+
+
+def simulator(calls):
+    def simulate(pairs):
+        calls.append(len(pairs))
+        out = []
+        for case, model in pairs:
+            index = {(e, mix, nozzle or "", t or ""): k for k, (e, mix, nozzle, t, _, _) in enumerate(ROWS)}
+            values = model_values(model.seed, model.effects)
+            out.append(np.array([values[index[o.experiment, o.mix, "" if math.isnan(o.nozzle) else f"{o.nozzle * 1e3:g}",
+                                              "" if math.isnan(o.time) else f"{o.time:g}"]] for o in case.used]))
+        return out
+    return simulate
+
+
+@pytest.fixture(scope="module")
+def diagnosed(tmp_path_factory):
+    root = tmp_path_factory.mktemp("fake")
+    hidden = write_dataset(root / "hidden", {"alpha": {"k": 1.6}})
+    null = write_dataset(root / "null", {})
+    calls = []
+    found = diagnose.diagnose_many([(hidden, root / "hidden-d"), (null, root / "null-d")], "test",
+                                   simulator=simulator(calls), catalogue=CATALOGUE, reports=False, refine=2)
+    return found, calls, root
+
+
+def test_the_hidden_effect_is_found_with_its_strength_inside_the_interval(diagnosed):
+    (hidden, _), calls, _ = diagnosed
+    assert hidden["claimed"] == ["alpha"], hidden["verdict"]
+    low, high = next(c["interval"] for c in hidden["candidates"] if c["effects"] == ["alpha"])
+    assert low <= 1.6 <= high, (low, high, hidden["strengths"])
+    assert calls[0] == 2 * (3 + 4)  # the first batch: 3 packing seeds and 2 probes of 2 effects, for both datasets
+
+
+def test_the_null_dataset_gets_no_claim(diagnosed):
+    (_, null), _, _ = diagnosed
+    assert null["claimed"] == [], null["verdict"]
+
+
+def test_every_ledger_row_has_one_uncertainty_rule(diagnosed):
+    _, _, root = diagnosed
+    rows = ledger.read(root / "hidden-d" / "ledger.csv")
+    assert [r["version"] for r in rows] == ["base", "+ alpha"]
+    assert len({r["sigma"] for r in rows}) == 1 and "packing scatter" in rows[0]["sigma"]
+    assert float(rows[1]["chi2"]) < float(rows[0]["chi2"])
+
+
+@pytest.mark.xfail(strict=True, reason="measured: beta hidden at 4 is fitted at 2.0 (68 % interval 1.98 to 'at least 2'): "
+                   "the fit stops at the largest probe, twice the default (issue 14: probes across the physical range)")
+def test_a_strength_beyond_the_probes_is_found(tmp_path):
+    hidden = write_dataset(tmp_path / "beta", {"beta": {"k": 4.0}}, seed=12)
+    found, = diagnose.diagnose_many([(hidden, tmp_path / "d")], "test", simulator=simulator([]), catalogue=CATALOGUE,
+                                    reports=False)
+    low, high = next(c["interval"] for c in found["candidates"] if c["effects"] == ["beta"])
+    assert found["claimed"] == ["beta"] and low <= 4.0 <= high, (found["strengths"], low, high)
