@@ -13,7 +13,7 @@ def extrudem(*args):
 
 @pytest.mark.parametrize("args, message", [
     (["--effect", "stickiness=2"], "effect='stickiness': must be one of"),
-    (["--effect", "wall-slip=-5"], "HcssWallSlip.yieldStress=-5: must be in [0, 1e4]"),
+    (["--effect", "wall-slip=-5"], "HcssWallSlip.yieldStress=-5: must be in [0, 10000] [Pa]"),
     (["--effect", "thixotropy.restBefore=5000"], "HcssThixotropy.restBefore=5000: must be in [0, 3600]"),
     (["--noise", "0.9"], "noise=0.9: must be in [0, 0.5]"),
     (["--seed", "0"], "seed=0: must be an integer >= 1"),

@@ -85,7 +85,7 @@ def parse(text, known=None):
         except ValueError:
             raise ParameterError(f"effect {name}={value!r}: must be a number") from None
         c = known[name]
-        if not attribute and not c.low <= number <= c.high:
+        if not inside and not attribute and not c.low <= number <= c.high:  # inside YADE the class checks it
             raise ParameterError(f"effect {name}: {c.cls}.{c.attribute}={number:g}: must be in [{c.low:g}, {c.high:g}]")
         spec.setdefault(name, {})[attribute or c.attribute] = number
     if inside:
