@@ -11,11 +11,12 @@ import sys
 
 from yade import O
 
-from extrudem import results, scenario_io
+from extrudem import presets, results, scenario_io
 from extrudem.experiments import extrusion
 
 args = scenario_io.arguments("extrude.py", dict(mix="M1", nozzle=20, preset="test", seed=1, out="results/extrude", vtk=0,
-                                                piston_speed=0.015, conveyor_speed=0.020), sys.argv[1:])
+                                                piston_speed=presets.PISTON_SPEED,
+                                                conveyor_speed=presets.CONVEYOR_SPEED), sys.argv[1:])
 if scenario_io.finished(args.out, "extrusion.json"):
     print(f"extrude: {args.out}/extrusion.json exists; nothing to do")
     sys.exit(0)

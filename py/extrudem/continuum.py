@@ -28,6 +28,7 @@ import math
 from scipy.integrate import quad
 from scipy.optimize import brentq
 
+from .presets import PISTON_SPEED
 from .validate import require
 
 G = 9.81
@@ -59,7 +60,7 @@ def slump(yield_stress, density, height=0.3, r_bottom=0.1, r_top=0.05):
     return z0 - yielded, spread
 
 
-def extrusion_force(yield_stress, plastic_viscosity, outlet, barrel=0.050, piston_speed=0.015):
+def extrusion_force(yield_stress, plastic_viscosity, outlet, barrel=0.050, piston_speed=PISTON_SPEED):
     """Benbow-Bridgwater piston force [N] (module doc); diameters [m], speed [m/s]."""
     require("outlet", outlet, 0 < outlet < barrel, f"in (0, {barrel}) m")
     require("piston_speed", piston_speed, piston_speed > 0, "> 0 m/s")
