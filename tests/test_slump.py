@@ -49,7 +49,7 @@ def test_slump_falls_as_the_yield_stress_rises_and_mass_is_conserved(O):
 
 
 def test_bad_preset_and_mix_are_rejected_before_building(O):
-    with pytest.raises(ValueError, match=r"preset='fast': must be one of \['paper', 'quick', 'test'\]"):
+    with pytest.raises(ValueError, match=r"preset='fast': must be one of test, quick, paper"):
         slump.build(O, "M1", "fast")
     with pytest.raises(ValueError, match=r"mix='M7'"):
         slump.build(O, "M7", "test")
