@@ -107,3 +107,18 @@ def test_a_strength_beyond_the_probes_is_found(tmp_path):
                                     reports=False)
     low, high = next(c["interval"] for c in found["candidates"] if c["effects"] == ["beta"])
     assert found["claimed"] == ["beta"] and low <= 4.0 <= high, (found["strengths"], low, high)
+
+
+@pytest.mark.xfail(strict=True, reason="measured: with the extra probe at 4 beta is fitted at 3.53, 68 % interval 3.28 to "
+                   "3.78: past the old bracket, but the 68 % interval misses 4.0 (a 68 % interval misses about one case "
+                   "in three; the diagnosis states no 95 % interval yet, issue 14)")
+def test_probes_past_the_bracket_find_it_when_asked(tmp_path):
+    """The same case with ``extend``: probes at 4 (twice the last), then the fit is inside (issue 14's direction;
+    off by default until measured on the YADE cases)."""
+    hidden = write_dataset(tmp_path / "beta", {"beta": {"k": 4.0}}, seed=12)
+    calls = []
+    found, = diagnose.diagnose_many([(hidden, tmp_path / "d")], "test", simulator=simulator(calls), catalogue=CATALOGUE,
+                                    reports=False, extend=3)
+    low, high = next(c["interval"] for c in found["candidates"] if c["effects"] == ["beta"])
+    assert found["claimed"] == ["beta"] and low <= 4.0 <= high, (found["strengths"], low, high)
+    assert calls[1] == 1  # one extra probe (beta at 4): alpha's fit was not at its end

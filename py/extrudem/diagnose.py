@@ -46,6 +46,7 @@ class Probe:
     attribute: str
     strengths: tuple
     limit: float
+    high: float = math.inf  # the strength's physical range ends here: no probe beyond it
 
     def spec(self, name, value):
         return {name: {self.attribute: value}}
@@ -57,7 +58,8 @@ def probes(catalogue):
     out = {}
     for name, c in catalogue.items():
         upper = min(2 * c.default, c.high)
-        out[name] = Probe(c.attribute, (c.default, upper) if upper > c.default else (c.default,), max(upper, c.default))
+        out[name] = Probe(c.attribute, (c.default, upper) if upper > c.default else (c.default,), max(upper, c.default),
+                          c.high)
     return out
 
 
@@ -110,11 +112,14 @@ def diagnose(data_dir, preset, out, **options):
 
 def diagnose_many(cases, preset, seed=1, scatter_seeds=(3, 4), workers=2, progress=print, tolerance=0.1, refine=2,
                   candidates=None, runs=None, scheduler=None, dry_run=False, simulator=None, catalogue=None,
-                  reports=True):
+                  reports=True, extend=0):
     """Diagnose several datasets [(data_dir, out)], their runs batched together (and shared where the datasets
     share the model's inputs). Runs go under ``runs`` (default: the first ``out``). ``simulator``: see the
     module doc (default YadeSimulator); ``catalogue``: {name: effects.Candidate} (default: the plugin's);
-    ``reports``: the comparison report of each version (needs the YADE simulator's runs). Returns the summaries."""
+    ``reports``: the comparison report of each version (needs the YADE simulator's runs); ``extend``: rounds of
+    probes past the largest one, for every candidate whose fit sits at its signature's end, each at twice that
+    end (at most the range's end) — 0 keeps the two probes (the default until it is measured on YADE's held-out
+    cases, issue 14). Returns the summaries."""
     t0 = time.time()
     cases = [Case(d, o, preset, seed) for d, o in cases]
     runs = cases[0].out if runs is None else Path(runs).resolve()
@@ -123,7 +128,7 @@ def diagnose_many(cases, preset, seed=1, scatter_seeds=(3, 4), workers=2, progre
     if dry_run:  # the first batch: what follows depends on what it finds
         return simulator.plan(_first_batch(cases, scatter_seeds, candidates, catalogue))
     with results.exclusive([runs] + [c.out for c in cases], "extrudem diagnose"):
-        found = _diagnose(cases, simulator, seed, scatter_seeds, refine, candidates, catalogue, tolerance)
+        found = _diagnose(cases, simulator, seed, scatter_seeds, refine, candidates, catalogue, tolerance, extend)
         where = (workers, scheduler) if reports else None
         return [_finish(c, catalogue, runs, scatter_seeds, where, progress, tolerance, time.time() - t0)
                 for c in found]
@@ -136,7 +141,7 @@ def _first_batch(cases, scatter_seeds, candidates, catalogue):
             [c.model(spec=catalogue[n].spec(n, x)) for n, x in probed]]
 
 
-def _diagnose(cases, simulate, seed, scatter_seeds, refine, candidates, catalogue, tolerance):
+def _diagnose(cases, simulate, seed, scatter_seeds, refine, candidates, catalogue, tolerance, extend=0):
     """The statistics of every case on the simulator's predictions; returns the cases, fitted and confirmed."""
     names = sorted(candidates or catalogue)
     first = _first_batch(cases, scatter_seeds, candidates, catalogue)
@@ -160,6 +165,8 @@ def _diagnose(cases, simulate, seed, scatter_seeds, refine, candidates, catalogu
             prediction(c, c.model(spec=catalogue[n].spec(n, x)))[c.keep] - c.p0 for x in catalogue[n].strengths],
             catalogue[n].limit) for n in names}
         c.ranking = diagnosis.rank(c.used, c.p0, c.sigma, list(c.signatures.values()))
+    _extend(cases, simulate, catalogue, extend)
+    for c in cases:
         if c.ranking.claimed:
             c.pending = [_round(x) for x in c.ranking.strengths]
 
@@ -181,6 +188,27 @@ def _diagnose(cases, simulate, seed, scatter_seeds, refine, candidates, catalogu
                 if abs(new - done[0]) > REFINE_TOLERANCE * max(abs(done[0]), 1e-12):
                     c.pending = [new]
     return cases
+
+
+def _extend(cases, simulate, catalogue, rounds):
+    """Probes past the signatures' ends (diagnose_many's ``extend``): one batch per round, then each case reranks."""
+    for _ in range(rounds):
+        pairs, where = [], []
+        for c in cases:
+            for f in c.ranking.singles:
+                name = f.effects[0]
+                sig, end = c.signatures[name], catalogue[name].high
+                if f.strengths[0] >= 0.99 * sig.limit and sig.limit < end:
+                    x = _round(min(2 * sig.limit, end))
+                    pairs.append((c, c.model(spec=catalogue[name].spec(name, x))))
+                    where.append((c, name, x))
+        if not pairs:
+            return
+        for (c, name, x), p in zip(where, simulate(pairs)):
+            sig = c.signatures[name]
+            c.signatures[name] = diagnosis.Signature(name, np.append(sig.strengths, x), np.vstack([sig.deltas, p - c.p0]), x)
+        for c in {id(c): c for c, _, _ in where}.values():
+            c.ranking = diagnosis.rank(c.used, c.p0, c.sigma, list(c.signatures.values()))
 
 
 def _finish(c, catalogue, runs, scatter_seeds, where, progress, tolerance, seconds):
