@@ -142,6 +142,8 @@ def test_the_strength_interval_is_the_analytic_one_for_a_linear_signature():
     half = 1.0 / math.sqrt(float(np.sum((g / sigma) ** 2)))
     assert fit.strengths[0] == pytest.approx(s_hat, rel=1e-5)
     assert fit.interval == pytest.approx((s_hat - half, s_hat + half), rel=1e-5)
+    half95 = 1.959964 * half  # χ² is quadratic in s: Δχ² = 3.841 at 1.96 standard errors
+    assert fit.interval95 == pytest.approx((s_hat - half95, s_hat + half95), rel=1e-5)
 
 
 def test_a_strength_the_data_do_not_bound_is_said_to_be_unbounded():

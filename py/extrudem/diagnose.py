@@ -259,7 +259,7 @@ def _row(o, p, s):
 
 
 def _fit_row(f):
-    return {"effects": list(f.effects), "strengths": list(f.strengths), "interval": list(f.interval),
+    return {"effects": list(f.effects), "strengths": list(f.strengths), "interval": list(f.interval), "interval95": list(f.interval95),
             "chi2": f.chi2, "delta_chi2": f.delta_chi2, "p_value": f.p_value(), "bic": f.bic, "aic": f.aic,
             "reduced_chi2": f.reduced_chi2}
 
@@ -312,7 +312,7 @@ def _page(out, s, ledger_path):
     tmp = Path(tempfile.mkdtemp(dir=out, prefix=".diagnosis-"))
     try:
         ledger.plot(ledger_path, tmp / "ledger.png")
-        fit_cols = ["effects", "strengths", "interval", "chi2", "delta_chi2", "p_value", "bic", "reduced_chi2"]
+        fit_cols = ["effects", "strengths", "interval", "interval95", "chi2", "delta_chi2", "p_value", "bic", "reduced_chi2"]
         page = PAGE.format(
             verdict=html.escape(s["verdict"]), n=s["observations"], nfail=len(s["failing"]),
             scatter=", ".join(f"{k} {v:.1%}" for k, v in s["seed_scatter"].items()),

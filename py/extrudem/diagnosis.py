@@ -32,6 +32,7 @@ from .presets import D_MAX_MM
 
 ALPHA = 0.01          # family-wise false-claim rate
 BIC_SEPARATION = 2.0  # BIC difference below which two candidates are not told apart
+CHI2_95 = float(stats.chi2.ppf(0.95, 1))  # 3.841: Δχ² of a 95 % interval for one parameter
 
 
 def continuous(name):
@@ -146,6 +147,7 @@ class Fit:
     baseline_chi2: float
     candidates: int = 1      # how many were tried (for the Bonferroni level)
     interval: tuple = ()     # one effect: the strengths with χ² within 1 of the best (a 68 % interval)
+    interval95: tuple = ()   # one effect: within χ²₁'s 95 % quantile, 3.84, of the best (a 95 % interval)
 
     @property
     def k(self):
@@ -184,8 +186,10 @@ def fit_one(observations, baseline, sigma, signature, candidates=1):
     lo, hi = grid[max(k - 1, 0)], grid[min(k + 1, len(grid) - 1)]
     best = optimize.minimize_scalar(cost, bounds=(lo, hi), method="bounded", options={"xatol": 1e-6 * signature.limit})
     s, c = (best.x, best.fun) if best.fun < values[k] else (grid[k], values[k])
+    values = np.asarray(values)
     return Fit((signature.effect,), (float(s),), float(c), n, cost(0.0), candidates,
-               _interval(cost, grid, np.asarray(values), float(s), float(c) + 1.0))
+               _interval(cost, grid, values, float(s), float(c) + 1.0),
+               _interval(cost, grid, values, float(s), float(c) + CHI2_95))
 
 
 def _interval(cost, grid, values, s, level):
