@@ -25,7 +25,6 @@ from .observables import MIX_RANGES, RHEOMETER
 
 BUNDLED = Path(__file__).resolve().parents[2] / "data" / "paper"
 
-UNITS = {name: o.units for name, o in OBSERVABLES.items()}  # experiment -> {unit: factor to SI}
 COLUMNS = ("experiment", "mix", "nozzle_mm", "time_s", "value", "unit", "uncertainty", "bound", "provenance", "note")
 REFERENCE_COLUMNS = ("experiment", "mix", "nozzle_mm", "time_s", "value", "unit", "relative_error", "bound",
                      "provenance", "note")

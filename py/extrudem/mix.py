@@ -118,18 +118,15 @@ def mixes_from(observations, mixes):
     return out
 
 
-def _paper_mixes():
+@functools.cache
+def paper_mixes():
     """The paper's mixes from the bundled data (data/paper): FM and proportions (Sec. 2.1, Table 1),
-    rheology (Table 2)."""
+    rheology (Table 2); read when first needed, not at import."""
     from . import data
     observations, _, mixes = data.bundled()
     return mixes_from(observations, mixes)
 
 
-@functools.cache
-def paper_mixes():
-    """The paper's mixes, read from the bundled data when first needed (not at import)."""
-    return _paper_mixes()
 
 
 def get_mix(name, rheology=None, data_dir=None):

@@ -79,8 +79,9 @@ def record_version(ledger_path, observations, predict, model, data_dir, toleranc
     import json
     import numpy as np
     from . import diagnosis, ledger
-    used = [o for o in diagnosis.usable(observations) if predict(o)[0] is not None]
-    p = np.array([predict(o)[0] for o in used], float)
+    predicted = [(o, predict(o)[0]) for o in diagnosis.usable(observations)]
+    used = [o for o, v in predicted if v is not None]
+    p = np.array([v for _, v in predicted if v is not None], float)
     beside = Path(ledger_path).parent / "diagnosis.json"
     if scatter is None and beside.is_file():
         scatter = json.loads(beside.read_text())["seed_scatter"]

@@ -33,7 +33,7 @@ def sections(table, observations, reference, results, mixes, model):
     """Every experiment's report sections (experiments.Section), in the registry's order."""
     out = []
     for name, e in experiments.REGISTRY.items():
-        ctx = experiments.ReportContext(table, observations, reference, results.runs.get(name, {}), mixes, model)
+        ctx = experiments.ReportContext(table, observations, reference, results.of(name), mixes, model)
         if ctx.results or any(experiments.of(o) is e for o in observations):
             out += e.report(ctx)
     return out

@@ -13,7 +13,6 @@ import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
-
 from . import campaign, experiments, presets, runtime
 from .results import read_json
 from .validate import require
@@ -57,8 +56,9 @@ def needed(observations, model):
     return out
 
 
-def _mixes(observations, model):
-    return sorted({key[0] for keys in needed(observations, model).values() for key in keys})
+def _mixes(runs):
+    """The mixes of ``needed``'s runs (a key's first item): each needs its calibration."""
+    return sorted({key[0] for keys in runs.values() for key in keys})
 
 
 def _script(name):
@@ -80,7 +80,7 @@ def calibration_jobs(observations, model, out, data_dir):
                          _common(model, mix, data_dir) + ["--out", root / f"calibration-{mix}"],
                          str(root / f"calibration-{mix}"), "calibration.json",
                          estimate=CALIBRATION_ESTIMATE_S[model.preset])
-            for mix in _mixes(observations, model)]
+            for mix in _mixes(needed(observations, model))]
 
 
 def comp_factor(model, out, mix):
@@ -173,11 +173,10 @@ class Results:
 
 def load(observations, model, out):
     root = model.folder(out)
-    runs = {name: {key: read_json(root / model.tag / experiments.REGISTRY[name].folder(key)
-                                  / experiments.REGISTRY[name].result_file) for key in keys}
-            for name, keys in needed(observations, model).items()}
-    return Results(runs, {m: read_json(root / f"calibration-{m}" / "calibration.json")
-                          for m in _mixes(observations, model)})
+    wanted = needed(observations, model)
+    runs = {name: {key: read_json(root / model.tag / e.folder(key) / e.result_file) for key in keys}
+            for name, keys in wanted.items() for e in [experiments.REGISTRY[name]]}
+    return Results(runs, {m: read_json(root / f"calibration-{m}" / "calibration.json") for m in _mixes(wanted)})
 
 
 def predictor(results):

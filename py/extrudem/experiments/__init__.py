@@ -11,6 +11,8 @@ import math
 import pkgutil
 from dataclasses import dataclass
 
+import numpy as np
+
 from .. import presets
 from ..observables import RHEOMETER_OBSERVABLES
 
@@ -67,6 +69,11 @@ class Experiment:
     @property
     def observable_names(self):
         return tuple(o.name for o in self.observables)
+
+
+def value_at(t, series, when):
+    """``series`` (sampled at times ``t`` [s]) at ``when`` by linear interpolation; past the last sample, the last."""
+    return float(np.interp(when, np.asarray(t, float), np.asarray(series, float)))
 
 
 @dataclass

@@ -24,7 +24,7 @@ from .. import mix as mixes
 from ..observables import LENGTH, Observable
 from ..presets import CONVEYOR_SPEED, D_MAX_MM, PISTON_SPEED, check as check_preset
 from ..validate import require
-from . import Experiment, Section, scanner
+from . import Experiment, Section, scanner, value_at
 
 # Piston extruder (Sec. 2.4)
 BARREL_DIAMETER = 0.050  # [m]
@@ -224,9 +224,9 @@ class ExtrusionTest(Experiment):
         series = r["piston_force_N"] if o.experiment == "extrusion_force" else r["extruded_mass_kg"]
         if math.isnan(o.time):
             return float(np.max(series)), "largest over the run"
-        t = np.asarray(r["time_s"], float)
-        value = float(np.interp(o.time, t, np.asarray(series, float)))
-        return value, (f"extrapolated: the run ends at {t[-1]:.1f} s" if o.time > t[-1] + 1e-9 else "")
+        end = r["time_s"][-1]
+        return value_at(r["time_s"], series, o.time), (f"extrapolated: the run ends at {end:.1f} s"
+                                                       if o.time > end + 1e-9 else "")
 
     def continuum(self, name, mix, time=math.nan, nozzle=math.nan, piston_speed=PISTON_SPEED):
         """Benbow-Bridgwater's steady piston force (extrudem.continuum.extrusion_force) for the force."""

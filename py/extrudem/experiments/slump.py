@@ -23,7 +23,7 @@ from .. import continuum, packing, scene, walls
 from .. import mix as mixes
 from ..observables import LENGTH, Observable
 from ..presets import check as check_preset
-from . import Experiment, Section
+from . import Experiment, Section, value_at
 
 # ASTM C143 slump cone [m] (Sec. 2.2)
 CONE = {"top_diameter": 0.100, "bottom_diameter": 0.200, "height": 0.300}
@@ -161,10 +161,6 @@ SLUMP_TIMES = (0.0, SLUMP_TEST_TIME)  # [s] a timed row is a reading during the 
 _SPREAD_MAX = math.sqrt(4 * CONE_VOLUME / (math.pi * THINNEST_LAYER))
 
 
-def _at(t, series, when):
-    return float(np.interp(when, np.asarray(t, float), np.asarray(series, float)))
-
-
 class SlumpTest(Experiment):
     """ASTM C143 slump and slump flow (paper Secs. 2.2, 3.3.1), final or during the lift (a video)."""
     name = "slump"
@@ -199,7 +195,7 @@ class SlumpTest(Experiment):
         h = r["history"]
         if not h["time_s"][0] <= o.time <= h["time_s"][-1]:
             return None, f"the history covers the lift, 0 to {h['time_s'][-1]:.1f} s"
-        return _at(h["time_s"], h[f"{o.experiment}_m"], o.time), "during the lift"
+        return value_at(h["time_s"], h[f"{o.experiment}_m"], o.time), "during the lift"
 
     def continuum(self, name, mix, time=math.nan, nozzle=math.nan):
         """Eq. 5's yield-stress fluid released from the cone (extrudem.continuum.slump), at the dynamic yield
