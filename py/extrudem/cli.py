@@ -121,21 +121,36 @@ def cmd_synth(args):
     return 0
 
 
+def _at_least(low):
+    def parse(text):
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r}: must be an integer >= {low}") from None
+        if value < low:
+            raise argparse.ArgumentTypeError(f"{value}: must be an integer >= {low}")
+        return value
+    return parse
+
+
 def cmd_diagnose(args):
     from . import data, diagnose, pipeline
     from .validate import ParameterError
     try:
         pipeline.load(args.data)  # a malformed dataset stops here, before anything is written or set up
         runtime.run_setup(quiet=True)
-        s = diagnose.diagnose(args.data, args.preset, args.out, seed=args.seed, scatter_seeds=args.scatter_seed or (3, 4),
+        s = diagnose.diagnose(args.data, args.preset, args.out,
+                              seeds=range(1, args.packings + 1) if args.packings else None,
+                              probe_seeds=tuple(range(1, args.probe_packings + 1)), probe_points=args.probe_points,
                               refine=args.refine, workers=args.workers, scheduler=args.scheduler, dry_run=args.dry_run,
                               catalogue=_effects([])[1])
     except (data.DataError, ParameterError) as e:
         print(f"extrudem diagnose: {e}", file=sys.stderr)
         return 2
     if args.dry_run:
-        return _print_plan("diagnose", s, args, then=f"then up to {args.refine} confirmation run set(s) (--refine), "
-                                                      "and the comparison rerun with the winner")
+        return _print_plan("diagnose", s, args, then="then more base packings if the data's uncertainty asks for them, "
+                                                      f"up to {args.refine} round(s) of probes where the data point "
+                                                      "(--refine), and the comparison rerun with the winner")
     print(s["verdict"])
     for v in s["versions"]:
         print(f"  {v['version']}: reduced chi2 {v['reduced_chi2']:.2f}, mean relative error "
@@ -259,7 +274,8 @@ def build_parser():
     s.add_argument("--effect", action="append", default=[], metavar="NAME=VALUE",
                    help="an effect to hide in the data (repeatable; none: a null dataset)")
     s.add_argument("--noise", type=float, default=0.03, help="relative measurement noise (default: %(default)s)")
-    s.add_argument("--seed", type=int, default=2, help="packing and noise seed (default: %(default)s)")
+    s.add_argument("--seed", type=int, default=1001,
+                   help="packing and noise seed (default: %(default)s, outside the packings 1-10 diagnose uses)")
     _preset(s)
     s.add_argument("--key", default=None, help="answer key file (default: <out>.answer.json beside the dataset)")
     s.add_argument("--workers", type=int, default=2, help="simultaneous runs (default: %(default)s)")
@@ -270,13 +286,16 @@ def build_parser():
     s = sub.add_parser("diagnose", help="where the model fails, which effect is missing, the comparison rerun with it")
     s.add_argument("--data", default=str(runtime.ROOT / "data" / "paper"), help="dataset folder (default: %(default)s)")
     _preset(s)
-    s.add_argument("--seed", type=int, default=1, help="packing seed of the model (default: %(default)s)")
-    s.add_argument("--scatter-seed", type=int, action="append", default=None,
-                   help="more packing seeds, for the packing scatter (repeatable; default: 3 and 4)")
+    s.add_argument("--packings", type=_at_least(3), default=None,
+                   help="base packings, seeds 1..N (default: 4, then as many as the data's uncertainty asks, at most 10)")
+    s.add_argument("--probe-packings", type=_at_least(2), default=3,
+                   help="packings every probe runs on, seeds 1..K (default: %(default)s)")
+    s.add_argument("--probe-points", type=_at_least(2), default=4,
+                   help="probes per effect across its physical range (default: %(default)s)")
     s.add_argument("--workers", type=int, default=2, help="simultaneous runs (default: %(default)s)")
     _campaign_options(s)
-    s.add_argument("--refine", type=int, default=1,
-                   help="confirmation runs that rejoin the signature and refit (default: %(default)s)")
+    s.add_argument("--refine", type=int, default=2,
+                   help="rounds of probes at the fitted strengths (default: %(default)s)")
     s.add_argument("--out", default="results/diagnose", help="report folder (default: %(default)s)")
     s.set_defaults(func=cmd_diagnose)
 

@@ -1,5 +1,5 @@
 """``extrudem diagnose``: where the model fails, which catalogue effect is missing, and the comparison
-rerun with it (the statistics are in extrudem.diagnosis).
+rerun with it (the statistics are in extrudem.diagnosis and extrudem.ensemble).
 
 The diagnosis asks a *simulator* for predictions: a callable taking [(case, model version)] and returning,
 for each, the predictions (an array over the case's observations in use, nan where a run gives none). The
@@ -8,17 +8,19 @@ in any function of the model version, and so test the diagnosis without YADE. Th
 catalogue {name: effects.Candidate} (name, strength attribute, default, physical range): by default the
 plugin's classes, read through a YADE subprocess.
 
-Runs (``runs`` defaults to ``out``), shared by every dataset diagnosed with the same ``runs`` folder:
+The model is a random specimen, and so are the data: the data's packing is never one of ours. Runs (``runs``
+defaults to ``out``), shared by every dataset diagnosed with the same ``runs`` folder:
 
-1. the baseline at the packing seed, and at two more seeds for the packing scatter;
-2. two signature runs per catalogue effect on the baseline's packing, at its class's default strength and at
-   twice it (or the upper end of its physical range, if lower); the fit spans up to the larger;
-3. confirmation: the claimed effect(s) at the fitted strength(s), on the same packing. For one effect
-   the confirmed run joins its signature and the fit is redone, up to ``refine`` times, until the
-   strength moves by less than 5 %.
+1. the base model at packing seeds 1, 2, ... (``seeds``; by default first ``FIRST_PACKINGS``, then as many as
+   the data's uncertainty asks for, extrudem.ensemble.packings_needed, at most ``most_packings``);
+2. every catalogue effect at ``probe_points`` strengths across its physical range (``probe_strengths``: evenly
+   in asinh(x / default), linear near 0 and logarithmic far from it, either sign where the range has it), each on
+   the ``probe_seeds`` packings of the base (common random numbers): the signature and its own uncertainty;
+3. ``refine`` rounds: a probe at the fitted strength of every candidate still in the running (p < 0.05, the two
+   best), so the response is known where the data point; a claimed pair is run together once.
 
-Then the comparison reports of the baseline and of the model with the claimed effects, the ledger of
-the two versions with their error plot, and ``diagnosis.html`` / ``diagnosis.json``.
+Then the comparison reports of the base and of the model with the claimed effects, the ledger of the two
+versions with their error plot, and ``diagnosis.html`` / ``diagnosis.json``.
 """
 import html
 import math
@@ -30,41 +32,59 @@ from pathlib import Path
 
 import numpy as np
 
-from . import diagnosis, effects, ledger, mix, pipeline, results, study
+from . import diagnosis, effects, ensemble, ledger, mix, pipeline, results, study
 from .results import write_json
+from .validate import require
 
-REFINE_TOLERANCE = 0.05
+FIRST_PACKINGS = 4        # base packings before the data's uncertainty decides how many more
+PROBE_SEEDS = (1, 2, 3)   # packings every probe runs on (common random numbers with the base)
+PROBE_POINTS = 4          # probes per effect across its physical range
+CONTENDER_P = 0.05        # refinement: candidates with a likelihood-ratio p below this (the two best)
+SAME_PROBE = 0.02         # a new probe closer than this (in asinh units) to an old one is not run
 
 
 @dataclass
 class Probe:
-    """How an effect is probed: its strength attribute, the strengths of its signature runs, and the largest
-    strength fitted. Responses are far from linear at `test` (rolling resistance and thixotropy saturate;
-    Herschel-Bulkley moves the M3 slump by 0 % at n-1 = 0.3 and by -42 % at 0.45-1.0), so two runs bracket
-    the range fitted and the signature is interpolated there, not extrapolated (measured: wall-slip 400 Pa
-    fitted at 411 Pa from runs at 250 and 500 Pa, at 295 Pa from runs at 125 and 250 Pa)."""
+    """How an effect is probed: its strength attribute, the strengths of its probes, its physical range and the
+    scale of its asinh coordinate (the class default)."""
     attribute: str
     strengths: tuple
-    limit: float
-    high: float = math.inf  # the strength's physical range ends here: no probe beyond it
+    low: float
+    high: float
+    scale: float
 
     def spec(self, name, value):
         return {name: {self.attribute: value}}
 
-
-def probes(catalogue):
-    """{effect: Probe} of a catalogue {name: effects.Candidate}: runs at the class's default strength and at
-    twice it, or at the upper end of its physical range when that is lower; the fit up to the larger."""
-    out = {}
-    for name, c in catalogue.items():
-        upper = min(2 * c.default, c.high)
-        out[name] = Probe(c.attribute, (c.default, upper) if upper > c.default else (c.default,), max(upper, c.default),
-                          c.high)
-    return out
+    def coordinate(self, x):
+        return math.asinh(x / self.scale)
 
 
 def _round(x):
     return float(f"{x:.3g}")
+
+
+def probe_strengths(candidate, points=PROBE_POINTS):
+    """``points`` strengths across the candidate's physical range [low, high], evenly spaced in
+    u = asinh(x / default) (linear for |x| below the default, logarithmic above), 0 (the base) left out."""
+    scale = abs(candidate.default) or (candidate.high - candidate.low) / 10
+    ul, uh = math.asinh(candidate.low / scale), math.asinh(candidate.high / scale)
+    if ul >= 0 or uh <= 0:  # one-signed range: points from its end nearer 0 outward, 0 itself is the base
+        start = ul if ul > 0 else 0.0
+        end = uh if ul >= 0 else ul
+        us = [start + (end - start) * k / points for k in range(1, points + 1)] if start == 0 else \
+             list(np.linspace(start, end, points))
+    else:  # both signs: an even grid over [ul, uh] with 0 on it, the nodes near 0 dropped
+        h = (uh - ul) / points
+        us = [ul + k * h for k in range(points + 1)]
+        us = [u for u in us if abs(u) > h / 2]
+    return tuple(sorted({_round(min(max(scale * math.sinh(u), candidate.low), candidate.high)) for u in us}))
+
+
+def probes(catalogue, points=PROBE_POINTS):
+    """{effect: Probe} of a catalogue {name: effects.Candidate}."""
+    return {name: Probe(c.attribute, probe_strengths(c, points), c.low, c.high, abs(c.default) or (c.high - c.low) / 10)
+            for name, c in catalogue.items()}
 
 
 def _predict(used, model, runs):
@@ -89,19 +109,41 @@ class YadeSimulator:
 
 
 class Case:
-    """One dataset under diagnosis: its data, the statistics, the confirmation so far."""
+    """One dataset under diagnosis: its data, the ensemble's runs, the statistics."""
 
-    def __init__(self, data_dir, out, preset, seed):
+    def __init__(self, data_dir, out, preset, seeds):
         self.data_dir, self.out = Path(data_dir).resolve(), Path(out).resolve()
         self.observations, self.reference, self.mixes = pipeline.load(self.data_dir)
         self.inputs = mix.inputs_digest(self.data_dir)
-        self.used = diagnosis.usable(self.observations)
-        self.preset, self.seed = preset, seed
-        self.history, self.confirmed, self.pending = [], None, None
+        self.used = diagnosis.usable(self.observations)   # what the simulator predicts (fixed)
+        self.preset, self.seeds = preset, list(seeds)
+        self.probes = {}                                  # {effect: {strength: None}} probed so far
+        self.confirmed = None
 
     def model(self, seed=None, spec=None):
-        return study.Model(self.preset, self.seed if seed is None else seed, spec or {}, nozzles=(), inputs=self.inputs)
+        return study.Model(self.preset, self.seeds[0] if seed is None else seed, spec or {}, nozzles=(),
+                           inputs=self.inputs)
 
+
+class Runs:
+    """Predictions of every (case, model version) asked for so far; a batch runs only what is missing."""
+
+    def __init__(self, simulate):
+        self.simulate, self.store = simulate, {}
+
+    @staticmethod
+    def key(case, model):
+        return id(case), model.seed, model.effects_text
+
+    def __call__(self, pairs):
+        todo = list({self.key(c, m): (c, m) for c, m in pairs if self.key(c, m) not in self.store}.values())
+        if todo:
+            for (c, m), p in zip(todo, self.simulate(todo)):
+                self.store[self.key(c, m)] = np.asarray(p, float)
+        return len(todo)
+
+    def get(self, case, model):
+        return self.store[self.key(case, model)]
 
 
 def diagnose(data_dir, preset, out, **options):
@@ -110,143 +152,149 @@ def diagnose(data_dir, preset, out, **options):
     return summaries if options.get("dry_run") else summaries[0]
 
 
-def diagnose_many(cases, preset, seed=1, scatter_seeds=(3, 4), workers=2, progress=print, tolerance=0.1, refine=2,
-                  candidates=None, runs=None, scheduler=None, dry_run=False, simulator=None, catalogue=None,
-                  reports=True, extend=0):
+def diagnose_many(cases, preset, seeds=None, probe_seeds=PROBE_SEEDS, probe_points=PROBE_POINTS, most_packings=10,
+                  workers=2, progress=print, tolerance=0.1, refine=2, candidates=None, runs=None, scheduler=None,
+                  dry_run=False, simulator=None, catalogue=None, reports=True):
     """Diagnose several datasets [(data_dir, out)], their runs batched together (and shared where the datasets
-    share the model's inputs). Runs go under ``runs`` (default: the first ``out``). ``simulator``: see the
-    module doc (default YadeSimulator); ``catalogue``: {name: effects.Candidate} (default: the plugin's);
-    ``reports``: the comparison report of each version (needs the YADE simulator's runs); ``extend``: rounds of
-    probes past the largest one, for every candidate whose fit sits at its signature's end, each at twice that
-    end (at most the range's end) — 0 keeps the two probes (the default until it is measured on YADE's held-out
-    cases, issue 14). Returns the summaries."""
+    share the model's inputs). Runs go under ``runs`` (default: the first ``out``). ``seeds``: the base ensemble's
+    packing seeds (default: 1 to FIRST_PACKINGS, then as many as the data need, at most ``most_packings``);
+    ``probe_seeds`` must be among them. ``simulator``: see the module doc (default YadeSimulator);
+    ``catalogue``: {name: effects.Candidate} (default: the plugin's); ``reports``: the comparison report of
+    each version (needs the YADE simulator's runs). Returns the summaries."""
     t0 = time.time()
-    cases = [Case(d, o, preset, seed) for d, o in cases]
+    fixed = seeds is not None
+    seeds = list(seeds) if fixed else list(range(1, max(FIRST_PACKINGS, max(probe_seeds)) + 1))
+    require("seeds", seeds, len(seeds) >= 3, "at least 3 base packings (the packing scatter needs them)")
+    require("probe_seeds", list(probe_seeds), len(probe_seeds) >= 2 and set(probe_seeds) <= set(seeds),
+            f"at least 2, among the base seeds {seeds}")
+    cases = [Case(d, o, preset, seeds) for d, o in cases]
     runs = cases[0].out if runs is None else Path(runs).resolve()
     simulator = simulator or YadeSimulator(runs, workers, scheduler, progress)
-    catalogue = probes(catalogue if catalogue is not None else effects.catalogue_via_yade())
-    if dry_run:  # the first batch: what follows depends on what it finds
-        return simulator.plan(_first_batch(cases, scatter_seeds, candidates, catalogue))
-    with results.exclusive([runs] + [c.out for c in cases], "extrudem diagnose"):
-        found = _diagnose(cases, simulator, seed, scatter_seeds, refine, candidates, catalogue, tolerance, extend)
-        where = (workers, scheduler) if reports else None
-        return [_finish(c, catalogue, runs, scatter_seeds, where, progress, tolerance, time.time() - t0)
-                for c in found]
-
-
-def _first_batch(cases, scatter_seeds, candidates, catalogue):
-    """[(case, model)]: the base model at every packing seed, and every candidate's probes."""
-    probed = [(n, x) for n in sorted(candidates or catalogue) for x in catalogue[n].strengths]
-    return [(c, m) for c in cases for m in [c.model()] + [c.model(x) for x in scatter_seeds] +
-            [c.model(spec=catalogue[n].spec(n, x)) for n, x in probed]]
-
-
-def _diagnose(cases, simulate, seed, scatter_seeds, refine, candidates, catalogue, tolerance, extend=0):
-    """The statistics of every case on the simulator's predictions; returns the cases, fitted and confirmed."""
+    catalogue = probes(catalogue if catalogue is not None else effects.catalogue_via_yade(), probe_points)
     names = sorted(candidates or catalogue)
-    first = _first_batch(cases, scatter_seeds, candidates, catalogue)
-    predicted = {(id(c), m.seed, m.effects_text): p for (c, m), p in zip(first, simulate(first))}
+    if dry_run:  # the first batch: what follows depends on what it finds
+        return simulator.plan(_first_batch(cases, probe_seeds, names, catalogue))
+    with results.exclusive([runs] + [c.out for c in cases], "extrudem diagnose"):
+        done = Runs(simulator)
+        _diagnose(cases, done, probe_seeds, names, catalogue, tolerance, refine, None if fixed else most_packings)
+        where = (workers, scheduler) if reports else None
+        return [_finish(c, catalogue, runs, where, progress, tolerance, time.time() - t0, len(done.store))
+                for c in cases]
 
-    def prediction(c, m):
-        return predicted[id(c), m.seed, m.effects_text]
-    for c in cases:
-        c.out.mkdir(parents=True, exist_ok=True)
-        seeds = [prediction(c, c.model(x)) for x in [seed, *scatter_seeds]]
-        c.keep = np.all(np.isfinite(seeds), axis=0)
-        c.used = [o for o, k in zip(c.used, c.keep) if k]
-        seeds = [p[c.keep] for p in seeds]
-        c.p0 = seeds[0]
-        c.scatter = diagnosis.seed_scatter(c.used, seeds)
-        s_seed = diagnosis.scatter_sigma(c.used, c.p0, c.scatter)
-        c.sigma = np.sqrt(diagnosis.measurement_sigma(c.used, tolerance) ** 2 + 2 * s_seed ** 2)
-        c.r0 = diagnosis.residuals(c.used, c.p0)
-        c.findings = diagnosis.structure(c.used, c.r0 / c.sigma, {m: x.fineness_modulus for m, x in c.mixes.items()})
-        c.signatures = {n: diagnosis.Signature(n, list(catalogue[n].strengths), [
-            prediction(c, c.model(spec=catalogue[n].spec(n, x)))[c.keep] - c.p0 for x in catalogue[n].strengths],
-            catalogue[n].limit) for n in names}
-        c.ranking = diagnosis.rank(c.used, c.p0, c.sigma, list(c.signatures.values()))
-    _extend(cases, simulate, catalogue, extend)
-    for c in cases:
-        if c.ranking.claimed:
-            c.pending = [_round(x) for x in c.ranking.strengths]
 
-    # confirmation rounds: every pending case's run in one batch, then each refits
-    for step in range(refine + 1):
-        todo = [c for c in cases if c.pending]
-        if not todo:
+def _first_batch(cases, probe_seeds, names, catalogue):
+    """[(case, model)]: the base model at every packing seed, and every candidate's probes on the probe seeds."""
+    return [(c, m) for c in cases for m in [c.model(x) for x in c.seeds] +
+            [c.model(s, catalogue[n].spec(n, x)) for n in names for x in catalogue[n].strengths for s in probe_seeds]]
+
+
+def _statistics(c, done, probe_seeds, names, catalogue, tolerance):
+    """The case's ensemble, likelihood, responses and ranking from the runs so far."""
+    base = {s: done.get(c, c.model(s)) for s in c.seeds}
+    probed = {n: {x: {s: done.get(c, c.model(s, catalogue[n].spec(n, x))) for s in probe_seeds}
+                  for x in c.probes[n]} for n in names}
+    every = list(base.values()) + [p for n in probed.values() for x in n.values() for p in x.values()]
+    c.keep = np.all(np.isfinite(every), axis=0)
+    c.obs = [o for o, k in zip(c.used, c.keep) if k]
+    base = {s: p[c.keep] for s, p in base.items()}
+    Y = np.array([base[s] for s in c.seeds])
+    c.p0 = Y.mean(axis=0)
+    c.scatter = ensemble.estimate_scatter(Y, [diagnosis.group(o) for o in c.obs])
+    c.groups_scatter = diagnosis.seed_scatter(c.obs, list(Y))
+    c.sigma_meas = diagnosis.measurement_sigma(c.obs, tolerance)
+    c.likelihood = ensemble.Likelihood(diagnosis.Measured(c.obs), c.sigma_meas, c.p0, c.scatter)
+    c.sigma = c.likelihood.sigma()
+    c.r0 = diagnosis.residuals(c.obs, c.p0)
+    c.findings = diagnosis.structure(c.obs, c.r0 / c.sigma, {m: x.fineness_modulus for m, x in c.mixes.items()})
+    c.responses = {n: ensemble.Response.from_runs(n, base, {x: {s: p[c.keep] for s, p in by_seed.items()}
+                                                            for x, by_seed in probed[n].items()}) for n in names}
+    c.ranking = diagnosis.rank(c.likelihood, [c.responses[n] for n in names])
+
+
+def _diagnose(cases, done, probe_seeds, names, catalogue, tolerance, refine, most_packings):
+    for c in cases:
+        c.probes = {n: dict.fromkeys(catalogue[n].strengths) for n in names}
+        c.probe_seeds = tuple(probe_seeds)
+    done(_first_batch(cases, probe_seeds, names, catalogue))
+    for c in cases:
+        _statistics(c, done, probe_seeds, names, catalogue, tolerance)
+    if most_packings:  # as many base packings as the data's uncertainty asks for (one more batch)
+        for c in cases:
+            c.packings_needed, c.packing_share = ensemble.packings_needed(c.sigma_meas, c.scatter, c.p0,
+                                                                          most=most_packings)
+            c.seeds = list(range(1, max(len(c.seeds), c.packings_needed) + 1))
+        if done([(c, c.model(s)) for c in cases for s in c.seeds]):
+            for c in cases:
+                _statistics(c, done, probe_seeds, names, catalogue, tolerance)
+    for _ in range(refine):  # probes where the data point
+        asked = []
+        for c in cases:
+            for f in [f for f in c.ranking.singles if f.p_value() < CONTENDER_P][:2]:
+                n, x = f.effects[0], _round(f.strengths[0])
+                u = catalogue[n].coordinate
+                if x != 0 and all(abs(u(x) - u(y)) > SAME_PROBE for y in c.probes[n]):
+                    c.probes[n][x] = None
+                    asked += [(c, c.model(s, catalogue[n].spec(n, x))) for s in probe_seeds]
+        if not done(asked):
             break
-        pairs = [(c, c.model(spec={e: {catalogue[e].attribute: x} for e, x in zip(c.ranking.claimed, c.pending)}))
-                 for c in todo]
-        for (c, model), p in zip(pairs, simulate(pairs)):  # predicted over c.used as it now stands
-            c.history.append({"strengths": list(c.pending), "chi2": diagnosis.chi2(c.used, p, c.sigma)})
-            c.confirmed, done = (model, p), c.pending
-            c.pending = None
-            if len(c.ranking.claimed) == 1 and step < refine:
-                e = c.ranking.claimed[0]
-                c.signatures[e] = c.signatures[e].with_point(done[0], p - c.p0)
-                new = _round(diagnosis.fit_one(c.used, c.p0, c.sigma, c.signatures[e]).strengths[0])
-                if abs(new - done[0]) > REFINE_TOLERANCE * max(abs(done[0]), 1e-12):
-                    c.pending = [new]
+        for c in {id(c): c for c, _ in asked}.values():
+            _statistics(c, done, probe_seeds, names, catalogue, tolerance)
+    for c in cases:
+        r = c.ranking
+        if len(r.claimed) == 2:  # the pair run together, on the probe packings: its own prediction for the ledger
+            spec = {e: {catalogue[e].attribute: _round(x)} for e, x in zip(r.claimed, r.strengths)}
+            done([(c, c.model(s, spec)) for s in probe_seeds])
+            diff = np.mean([done.get(c, c.model(s, spec))[c.keep] - done.get(c, c.model(s))[c.keep]
+                            for s in probe_seeds], axis=0)
+            c.confirmed = (c.model(spec=spec), c.p0 + diff)
+        elif r.claimed:
+            e, x = r.claimed[0], r.strengths[0]
+            c.confirmed = (c.model(spec={e: {catalogue[e].attribute: _round(x)}}), c.p0 + c.responses[e](x)[0])
     return cases
 
 
-def _extend(cases, simulate, catalogue, rounds):
-    """Probes past the signatures' ends (diagnose_many's ``extend``): one batch per round, then each case reranks."""
-    for _ in range(rounds):
-        pairs, where = [], []
-        for c in cases:
-            for f in c.ranking.singles:
-                name = f.effects[0]
-                sig, end = c.signatures[name], catalogue[name].high
-                if f.strengths[0] >= 0.99 * sig.limit and sig.limit < end:
-                    x = _round(min(2 * sig.limit, end))
-                    pairs.append((c, c.model(spec=catalogue[name].spec(name, x))))
-                    where.append((c, name, x))
-        if not pairs:
-            return
-        for (c, name, x), p in zip(where, simulate(pairs)):
-            sig = c.signatures[name]
-            c.signatures[name] = diagnosis.Signature(name, np.append(sig.strengths, x), np.vstack([sig.deltas, p - c.p0]), x)
-        for c in {id(c): c for c, _, _ in where}.values():
-            c.ranking = diagnosis.rank(c.used, c.p0, c.sigma, list(c.signatures.values()))
-
-
-def _finish(c, catalogue, runs, scatter_seeds, where, progress, tolerance, seconds):
+def _finish(c, catalogue, runs, where, progress, tolerance, seconds, run_count):
     """Ledger, comparison reports, diagnosis.html and diagnosis.json of one case."""
+    from scipy import stats
+    r = c.ranking
     versions = [("base", c.model(), c.p0)]
     if c.confirmed:
-        versions.append(("+ " + " + ".join(c.ranking.claimed), *c.confirmed))
+        versions.append(("+ " + " + ".join(r.claimed), *c.confirmed))
     ledger_path = c.out / "ledger.csv"
+    c.out.mkdir(parents=True, exist_ok=True)
 
     def predictor(p):
-        at = {id(o): v for o, v in zip(c.used, p)}
+        at = {id(o): v for o, v in zip(c.obs, p)}
         return lambda o: (at[id(o)], "")
-    errors = [pipeline.record_version(ledger_path, c.used, predictor(p), m, c.data_dir, tolerance, c.scatter, label)
-              for label, m, p in versions]
+    errors = [pipeline.record_version(ledger_path, c.obs, predictor(p), m, c.data_dir, tolerance, c.groups_scatter,
+                                      label) for label, m, p in versions]
     reports = {}
-    for label, m, _ in ([] if where is None else versions):
+    for label, m, _ in ([] if where is None else versions):  # each a page of one packing (the first seed)
         folder = c.out / ("compare-base" if label == "base" else "compare-" + m.tag)
         pipeline.compare(c.data_dir, m, folder, workers=where[0], progress=progress, tolerance=tolerance, runs=runs,
                          scheduler=where[1])
         reports[label] = str(folder / "report.html")
-    r = c.ranking
-    verdict = r.verdict
-    final = c.history[-1]["strengths"] if c.history else []
-    if final and list(final) != [_round(x) for x in r.strengths]:
-        verdict += " Refined on its confirmation runs: " + ", ".join(
-            f"{e} at {x:.3g}" for e, x in zip(r.claimed, final)) + "."
+    fit = (r.pairs[0] if len(r.claimed) == 2 else next(f for f in r.singles if f.effects == r.claimed)) \
+        if r.claimed else None
+    n, k = len(c.obs), len(r.claimed)
     summary = {
-        "dataset": str(c.data_dir), "preset": c.preset, "seed": c.seed, "scatter_seeds": list(scatter_seeds),
-        "observations": len(c.used), "seed_scatter": c.scatter,
-        "failing": [_row(o, p, s) for o, p, res, s in zip(c.used, c.p0, c.r0, c.sigma) if abs(res) > s],
+        "dataset": str(c.data_dir), "preset": c.preset, "seeds": list(c.seeds),
+        "probe_seeds": list(c.probe_seeds),
+        "packings_needed": getattr(c, "packings_needed", None), "packing_share": getattr(c, "packing_share", None),
+        "observations": n, "seed_scatter": c.groups_scatter,
+        "common_scatter": {diagnosis.group(c.obs[run.index[0]]): math.sqrt(run.common) for run in c.scatter.runs},
+        "failing": [_row(o, p, s) for o, p, res, s in zip(c.obs, c.p0, c.r0, c.sigma) if abs(res) > s],
         "findings": [f.__dict__ for f in c.findings],
         "candidates": [_fit_row(f) for f in r.singles], "pairs": [_fit_row(f) for f in r.pairs],
-        "claimed": list(r.claimed), "strengths": final,
+        "claimed": list(r.claimed), "strengths": [_round(x) for x in r.strengths],
         "strength_attributes": [catalogue[e].attribute for e in r.claimed], "indistinct": r.indistinct,
-        "unseparated": r.unseparated,
-        "verdict": verdict, "confirmations": c.history,
+        "unseparated": r.unseparated, "verdict": r.verdict,
+        "probes": {e: sorted(x) for e, x in c.probes.items()},
+        "chi2_before": r.singles[0].baseline_chi2 if r.singles else None,
+        "chi2_after": fit.chi2 if fit else None,
+        "chi2_band_95": [float(stats.chi2.ppf(0.025, n - k)), float(stats.chi2.ppf(0.975, n - k))],
         "versions": [{"version": label, "effects": m.effects_text, **err} for (label, m, _), err in zip(versions, errors)],
-        "reports": reports, "seconds": round(seconds, 1)}
+        "reports": reports, "runs": run_count, "seconds": round(seconds, 1)}
     _page(c.out, summary, ledger_path)
     write_json(c.out / "diagnosis.json", summary)
     return summary
@@ -259,8 +307,9 @@ def _row(o, p, s):
 
 
 def _fit_row(f):
-    return {"effects": list(f.effects), "strengths": list(f.strengths), "interval": list(f.interval), "interval95": list(f.interval95),
-            "chi2": f.chi2, "delta_chi2": f.delta_chi2, "p_value": f.p_value(), "bic": f.bic, "aic": f.aic,
+    return {"effects": list(f.effects), "strengths": list(f.strengths), "interval": list(f.interval),
+            "interval95": list(f.interval95), "span": list(f.span), "deviance": f.deviance,
+            "delta_deviance": f.delta_deviance, "chi2": f.chi2, "p_value": f.p_value(), "bic": f.bic, "aic": f.aic,
             "reduced_chi2": f.reduced_chi2}
 
 
@@ -278,10 +327,11 @@ img{{max-width:100%;border:1px solid #ddd}}</style></head>
 <h2>Structure of the residuals</h2><ul>{findings}</ul>
 <p>Piston speed: the measurement format holds no piston speed, so every extrusion is compared at the model's
 one speed and no trend with speed is tested.</p>
-<h2>Candidates</h2><p>One effect each, fitted on its signature (runs on the baseline's packing); ranked by BIC.
+<h2>Candidates</h2><p>One effect each, fitted on its response (probes on the base's packings, their paired
+differences and their uncertainty); ranked by BIC = deviance + k ln N.
 Claimed only when the likelihood-ratio p-value is below {alpha}/number of candidates.</p>{candidates}
 <h2>Pairs</h2>{pairs}
-<h2>Confirmation and ledger</h2>{confirmations}<img src="ledger.png" alt="error against model version">{versions}
+<h2>Probes and ledger</h2><p>Base packings {seeds}; every probe on packings {probe_seeds}.</p>{probes}<img src="ledger.png" alt="error against model version">{versions}
 <p>Comparison reports: {reports}</p><p>{seconds} s.</p>
 <script>window.addEventListener("load", () => {{
   const broken = [...document.images].filter(i => !(i.complete && i.naturalWidth > 0)).map(i => i.getAttribute("src"));
@@ -312,14 +362,15 @@ def _page(out, s, ledger_path):
     tmp = Path(tempfile.mkdtemp(dir=out, prefix=".diagnosis-"))
     try:
         ledger.plot(ledger_path, tmp / "ledger.png")
-        fit_cols = ["effects", "strengths", "interval", "interval95", "chi2", "delta_chi2", "p_value", "bic", "reduced_chi2"]
+        fit_cols = ["effects", "strengths", "interval", "interval95", "span", "delta_deviance", "chi2", "p_value", "bic"]
         page = PAGE.format(
             verdict=html.escape(s["verdict"]), n=s["observations"], nfail=len(s["failing"]),
             scatter=", ".join(f"{k} {v:.1%}" for k, v in s["seed_scatter"].items()),
             failing=_table(s["failing"], ["experiment", "mix", "nozzle_mm", "time_s", "measured", "predicted", "sigma"]),
             findings="".join(f"<li>{html.escape(f['text'][0].upper() + f['text'][1:])}.</li>" for f in s["findings"]),
             alpha=diagnosis.ALPHA, candidates=_table(s["candidates"], fit_cols), pairs=_table(s["pairs"], fit_cols),
-            confirmations=_table(s["confirmations"], ["strengths", "chi2"]),
+            seeds=", ".join(map(str, s["seeds"])), probe_seeds=", ".join(map(str, s["probe_seeds"])),
+            probes=_table([{"effect": e, "strengths": x} for e, x in s["probes"].items()], ["effect", "strengths"]),
             versions=_table(s["versions"], ["version", "effects", "chi2", "reduced_chi2", "mean_relative_error", "failing"]),
             reports=" · ".join(f'<a href="{html.escape(str(Path(p).relative_to(out)))}">{html.escape(k)}</a>'
                                for k, p in s["reports"].items()), seconds=s["seconds"])

@@ -2,22 +2,21 @@
 
 Conventions (residual = model − measurement, SI):
 
-* **Uncertainty of a residual.** σ² = σ_meas² + 2 σ_seed². σ_meas is the stated uncertainty, or the
-  comparison's relative tolerance times the value where none is stated. σ_seed is the scatter of our
-  prediction with the packing seed, estimated from baseline runs at three seeds: the sample variance over
-  the squared mean, pooled over the observations of one run (a slump test, an extrusion). It counts twice:
-  the measured specimen is itself one random arrangement of aggregate, independent of the packing we
-  simulate.
-* **Signature.** How each prediction moves with an effect's strength: runs with the effect on the same
-  packing as the baseline, minus the baseline (so the packing scatter cancels), interpolated piecewise
-  linearly in the strength through (0, 0) and continued linearly past the largest strength run, up to
-  ``upper`` (default twice that strength; extrudem.diagnose fits no further than its largest probe).
-* **Fit.** The strength minimising χ² = Σ (residual/σ)² with the baseline plus the signature; pairs of
-  effects are fitted with their signatures added.
+* **The model is a random specimen** (extrudem.ensemble): predictions are the mean of an ensemble over
+  packings; the residuals' covariance holds the measurement's uncertainty (σ_meas, stated, or the comparison's
+  relative tolerance times the value), the measured specimen's packing scatter and our mean's (a correlated
+  matrix estimated from the ensemble, its scale marginalised over its ν = P − 1 degrees of freedom), and the
+  signature's own uncertainty.
+* **Signature.** How the ensemble moves with an effect's strength: probes across the strength's physical range
+  (either sign) on packings of the base ensemble (common random numbers), paired differences interpolated
+  linearly in the strength through (0, 0); no strength outside the probed span is fitted.
+* **Fit.** The strength minimising the deviance −2 ln L; pairs of effects with their responses added; 68 / 95 %
+  intervals where the deviance is within 1 / 3.84 of its minimum (profile likelihood). χ² (rᵀC⁻¹r at the
+  estimated scatter) is reported beside it.
 * **Verdict.** A candidate is claimed when the likelihood-ratio test against the model without it
-  (Δχ² ~ χ²(1) for one added parameter) gives p below ALPHA divided by the number of candidates
+  (the drop in deviance ~ χ²(1) for one added parameter) gives p below ALPHA divided by the number of candidates
   (Bonferroni: no effect is invented by trying many). Candidates are ranked by the Bayesian information
-  criterion BIC = χ² + k ln N (k added parameters), which charges for each. Claimed candidates whose BIC
+  criterion BIC = deviance + k ln N (k added parameters), which charges for each. Claimed candidates whose BIC
   lies within 2 of the best (Kass & Raftery's "not worth more than a bare mention") cannot be told apart.
 """
 import math
@@ -108,46 +107,18 @@ def errors(observations, predicted, sigma, k):
 
 
 @dataclass
-class Signature:
-    """Predictions' response to one effect: strengths run (besides 0) and prediction minus baseline."""
-    effect: str
-    strengths: np.ndarray    # (m,), > 0
-    deltas: np.ndarray       # (m, N)
-    upper: float = None      # largest strength to fit (default: twice the largest run)
-
-    def __post_init__(self):
-        order = np.argsort(self.strengths)
-        self.strengths = np.asarray(self.strengths, float)[order]
-        self.deltas = np.asarray(self.deltas, float).reshape(len(self.strengths), -1)[order]
-
-    @property
-    def limit(self):
-        return 2.0 * float(self.strengths[-1]) if self.upper is None else float(self.upper)
-
-    def __call__(self, s):
-        """Prediction change at strength s (piecewise linear, linear past the last point)."""
-        x = np.concatenate([[0.0], self.strengths])
-        y = np.vstack([np.zeros(self.deltas.shape[1]), self.deltas])
-        k = int(np.clip(np.searchsorted(x, s) - 1, 0, len(x) - 2))
-        w = (s - x[k]) / (x[k + 1] - x[k])
-        return y[k] + w * (y[k + 1] - y[k])
-
-    def with_point(self, s, delta):
-        keep = np.abs(self.strengths - s) > 1e-9 * max(1.0, abs(s))
-        return Signature(self.effect, np.append(self.strengths[keep], s), np.vstack([self.deltas[keep], delta]),
-                         self.limit)
-
-
-@dataclass
 class Fit:
     effects: tuple           # names
     strengths: tuple         # fitted, same order
-    chi2: float
+    deviance: float          # −2 ln L at the fit (extrudem.ensemble.Likelihood)
     n: int
-    baseline_chi2: float
+    baseline_deviance: float
+    chi2: float = math.nan   # rᵀC⁻¹r at the fit, at the estimated packing scatter
+    baseline_chi2: float = math.nan
     candidates: int = 1      # how many were tried (for the Bonferroni level)
-    interval: tuple = ()     # one effect: the strengths with χ² within 1 of the best (a 68 % interval)
+    interval: tuple = ()     # one effect: the strengths with deviance within 1 of the best (a 68 % interval)
     interval95: tuple = ()   # one effect: within χ²₁'s 95 % quantile, 3.84, of the best (a 95 % interval)
+    span: tuple = ()         # one effect: the strengths its response covers (the fit's range)
 
     @property
     def k(self):
@@ -155,46 +126,50 @@ class Fit:
 
     @property
     def bic(self):
-        return self.chi2 + self.k * math.log(self.n)
+        return self.deviance + self.k * math.log(self.n)
 
     @property
     def aic(self):
-        return self.chi2 + 2 * self.k
+        return self.deviance + 2 * self.k
 
     @property
-    def delta_chi2(self):
-        return self.baseline_chi2 - self.chi2
+    def delta_deviance(self):
+        return self.baseline_deviance - self.deviance
 
-    def p_value(self, reference_chi2=None, dof=None):
-        """Likelihood-ratio test against ``reference_chi2`` (default: the baseline), ``dof`` added parameters."""
-        ref = self.baseline_chi2 if reference_chi2 is None else reference_chi2
-        return float(stats.chi2.sf(max(ref - self.chi2, 0.0), dof or self.k))
+    def p_value(self, reference_deviance=None, dof=None):
+        """Likelihood-ratio test against ``reference_deviance`` (default: the base model), ``dof`` added parameters."""
+        ref = self.baseline_deviance if reference_deviance is None else reference_deviance
+        return float(stats.chi2.sf(max(ref - self.deviance, 0.0), dof or self.k))
 
     @property
     def reduced_chi2(self):
         return self.chi2 / max(self.n - self.k, 1)
 
 
-def fit_one(observations, baseline, sigma, signature, candidates=1):
-    """Best strength of one effect in [0, signature.limit]."""
-    n, observations = len(observations.value if isinstance(observations, Measured) else observations), _measured(observations)
-    def cost(s):
-        return chi2(observations, baseline + signature(s), sigma)
-    grid = np.linspace(0.0, signature.limit, 201)
-    values = [cost(s) for s in grid]
+def _grid(response, points=201):
+    return np.unique(np.concatenate([np.linspace(response.low, response.high, points), response.strengths, [0.0]]))
+
+
+def fit_one(likelihood, response, candidates=1):
+    """Best strength of one effect over the span its probes cover (extrudem.ensemble.Response)."""
+    def cost(x):
+        return likelihood.deviance(*response(x))
+    grid = _grid(response)
+    values = np.array([cost(x) for x in grid])
     k = int(np.argmin(values))
     lo, hi = grid[max(k - 1, 0)], grid[min(k + 1, len(grid) - 1)]
-    best = optimize.minimize_scalar(cost, bounds=(lo, hi), method="bounded", options={"xatol": 1e-6 * signature.limit})
-    s, c = (best.x, best.fun) if best.fun < values[k] else (grid[k], values[k])
-    values = np.asarray(values)
-    return Fit((signature.effect,), (float(s),), float(c), n, cost(0.0), candidates,
-               _interval(cost, grid, values, float(s), float(c) + 1.0),
-               _interval(cost, grid, values, float(s), float(c) + CHI2_95))
+    best = optimize.minimize_scalar(cost, bounds=(lo, hi), method="bounded",
+                                    options={"xatol": 1e-7 * (response.high - response.low)})
+    x, c = (float(best.x), float(best.fun)) if best.fun < values[k] else (float(grid[k]), float(values[k]))
+    return Fit((response.effect,), (x,), c, likelihood.n, cost(0.0), likelihood.chi2(*response(x)),
+               likelihood.chi2(np.zeros(likelihood.n)), candidates,
+               _interval(cost, grid, values, x, c + 1.0), _interval(cost, grid, values, x, c + CHI2_95),
+               (response.low, response.high))
 
 
 def _interval(cost, grid, values, s, level):
     """The connected range of strengths around ``s`` with cost <= ``level``, its ends found by root-finding
-    between grid points; an end at 0 or at the fit's limit means the data do not bound it there."""
+    between grid points; an end at the grid's end means the data do not bound it there."""
     def edge(step):
         i = int(np.searchsorted(grid, s)) - (1 if step < 0 else 0)
         inside = s
@@ -202,31 +177,38 @@ def _interval(cost, grid, values, s, level):
             inside, i = grid[i], i + step
         if not 0 <= i < len(grid):
             return float(grid[0] if step < 0 else grid[-1])
+        if cost(inside) > level:  # s sat on the grid's steep side: no crossing to find
+            return float(inside)
         return float(optimize.brentq(lambda x: cost(x) - level, min(inside, grid[i]), max(inside, grid[i])))
     return edge(-1), edge(+1)
 
 
-def fit_pair(observations, baseline, sigma, sig_a, sig_b, candidates=1, alone=None):
-    """Best strengths of two effects together, their signatures added (first order). ``alone``: each effect's
+def fit_pair(likelihood, res_a, res_b, candidates=1, alone=None):
+    """Best strengths of two effects together, their responses added (first order). ``alone``: each effect's
     best strength by itself (fit_one), when the caller has them already."""
-    n, observations = len(observations.value if isinstance(observations, Measured) else observations), _measured(observations)
+    bounds = np.array([[res_a.low, res_a.high], [res_b.low, res_b.high]])
+
+    def clip(x):
+        return np.clip(np.asarray(x, float), bounds[:, 0], bounds[:, 1])
+
     def cost(x):
-        a = float(np.clip(x[0], 0, sig_a.limit))
-        b = float(np.clip(x[1], 0, sig_b.limit))
-        return chi2(observations, baseline + sig_a(a) + sig_b(b), sigma)
-    ga, gb = np.linspace(0, sig_a.limit, 21), np.linspace(0, sig_b.limit, 21)
+        a, b = clip(x)
+        (da, va), (db, vb) = res_a(a), res_b(b)
+        return likelihood.deviance(da + db, va + vb)
+    ga, gb = np.linspace(*bounds[0], 21), np.linspace(*bounds[1], 21)
     values = np.array([[cost((a, b)) for b in gb] for a in ga])
     i, j = np.unravel_index(np.argmin(values), values.shape)
-    # start also from each effect alone at its best, so that the pair never fits worse than either single
-    a_alone, b_alone = alone or (fit_one(observations, baseline, sigma, sig).strengths[0] for sig in (sig_a, sig_b))
+    a_alone, b_alone = alone or (fit_one(likelihood, r).strengths[0] for r in (res_a, res_b))
     starts = [(ga[i], gb[j]), (a_alone, 0.0), (0.0, b_alone)]
-    x = min(starts, key=cost)
+    x = clip(min(starts, key=cost))
     for start in starts:
         best = optimize.minimize(cost, start, method="Nelder-Mead",
-                                 options={"xatol": 1e-5 * max(sig_a.limit, sig_b.limit), "fatol": 1e-9})
+                                 options={"xatol": 1e-6 * float(np.ptp(bounds)), "fatol": 1e-9})
         if best.fun < cost(x):
-            x = np.clip(best.x, 0, [sig_a.limit, sig_b.limit])
-    return Fit((sig_a.effect, sig_b.effect), (float(x[0]), float(x[1])), cost(x), n, cost((0, 0)), candidates)
+            x = clip(best.x)
+    (da, va), (db, vb) = res_a(x[0]), res_b(x[1])
+    return Fit((res_a.effect, res_b.effect), (float(x[0]), float(x[1])), cost(x), likelihood.n, cost((0.0, 0.0)),
+               likelihood.chi2(da + db, va + vb), likelihood.chi2(np.zeros(likelihood.n)), candidates)
 
 
 @dataclass
@@ -240,60 +222,64 @@ class Ranking:
     verdict: str = ""
 
 
-def interval_text(interval, limit):
-    """A fitted strength's 68 % interval in words; an end at 0 or at the fitted range's limit is unbounded."""
-    lo, hi = interval
-    low = "0" if lo <= 0 else f"{lo:.3g}"
-    if hi >= limit * (1 - 1e-9):
-        return f"68 % interval {low} to at least {limit:.3g}, the end of the range fitted: not bounded above"
-    return f"68 % interval {low} to {hi:.3g}"
+def interval_text(interval, span, level="68 %"):
+    """A fitted strength's interval in words; an end at the probed span's end is not bounded by the data there
+    (an end at 0 of an effect that cannot be negative is: no effect at all is inside)."""
+    (lo, hi), (low, high) = interval, span
+    tol = 1e-9 * max(abs(low), abs(high), 1.0)
+    open_low, open_high = low != 0 and lo <= low + tol, hi >= high - tol
+    left = "0" if low == 0 and lo <= tol else f"{lo:.3g}"
+    words = f"{level} interval {'at most ' if open_low else ''}{left} to {'at least ' if open_high else ''}{hi:.3g}"
+    return words + (" (the end of the probed range: not bounded there)" if open_low or open_high else "")
 
 
-def rank(observations, baseline, sigma, signatures, alpha=ALPHA):
+def rank(likelihood, responses, alpha=ALPHA):
     """Fit every candidate and every pair, decide what to claim, in plain words."""
-    K = len(signatures)
-    observations = _measured(observations)
-    singles = sorted((fit_one(observations, baseline, sigma, s, K) for s in signatures), key=lambda f: f.bic)
+    K = len(responses)
+    singles = sorted((fit_one(likelihood, r, K) for r in responses), key=lambda f: f.bic)
     alone = {f.effects[0]: f.strengths[0] for f in singles}
-    pairs = sorted((fit_pair(observations, baseline, sigma, a, b, K * (K - 1) // 2, (alone[a.effect], alone[b.effect]))
-                    for a, b in combinations(signatures, 2)), key=lambda f: f.bic)
+    pairs = sorted((fit_pair(likelihood, a, b, K * (K - 1) // 2, (alone[a.effect], alone[b.effect]))
+                    for a, b in combinations(responses, 2)), key=lambda f: f.bic)
     out = Ranking(singles, pairs)
     if not singles:
         out.verdict = "No candidate effects in the catalogue."
         return out
-    base_chi2, n = singles[0].baseline_chi2, singles[0].n
+    base, n = singles[0], singles[0].n
     best = singles[0]
     significant = [f for f in singles if f.p_value() < alpha / K]
     if best not in significant:
-        out.verdict = (f"No candidate explains the residuals: the best, {best.effects[0]}, lowers χ² from "
-                       f"{base_chi2:.1f} to {best.chi2:.1f} (p = {best.p_value():.2g}, needed < {alpha / K:.2g}).")
+        out.verdict = (f"No candidate explains the residuals: the best, {best.effects[0]}, lowers the deviance by "
+                       f"{best.delta_deviance:.1f} (χ² {base.baseline_chi2:.1f} → {best.chi2:.1f} for N = {n}; "
+                       f"p = {best.p_value():.2g}, needed < {alpha / K:.2g}).")
         return out
     out.claimed, out.strengths = best.effects, best.strengths
     out.indistinct = [f.effects[0] for f in significant[1:] if f.bic - best.bic < BIC_SEPARATION]
-    limit = next(s.limit for s in signatures if s.effect == best.effects[0])
-    out.verdict = (f"{best.effects[0]} at {best.strengths[0]:.3g} ({interval_text(best.interval, limit)}) "
-                   f"explains the residuals best: χ² {base_chi2:.1f} → "
-                   f"{best.chi2:.1f} for N = {n} (p = {best.p_value():.2g}).")
+    out.verdict = (f"{best.effects[0]} at {best.strengths[0]:.3g} ({interval_text(best.interval, best.span)}; "
+                   f"{interval_text(best.interval95, best.span, '95 %')}) explains the residuals best: χ² "
+                   f"{best.baseline_chi2:.1f} → {best.chi2:.1f} for N = {n}, deviance lower by "
+                   f"{best.delta_deviance:.1f} (p = {best.p_value():.2g}).")
     if out.indistinct:
         out.verdict += (" It cannot be told apart on these data from " + ", ".join(out.indistinct)
                         + f" (BIC within {BIC_SEPARATION:g}).")
     if pairs:
         pair = pairs[0]
-        p2 = pair.p_value(best.chi2, 1)
+        p2 = pair.p_value(best.deviance, 1)
         with_best = [f for f in pairs if best.effects[0] in f.effects]
-        if with_best and not (p2 < alpha / max(K - 1, 1) and pair.bic < best.bic):
+        level = alpha / max(K - 1, 1)
+        if with_best and not (p2 < level and pair.bic < best.bic):
             second = with_best[0]
             out.unseparated = next(e for e in second.effects if e != best.effects[0])
             out.verdict += (f" A second effect cannot be separated on these data: the best addition, "
-                            f"{out.unseparated}, lowers χ² only to {second.chi2:.1f} (p = {second.p_value(best.chi2, 1):.2g}, "
-                            f"needed < {alpha / max(K - 1, 1):.2g}).")
-        if p2 < alpha / max(K - 1, 1) and pair.bic < best.bic:
+                            f"{out.unseparated}, lowers the deviance by only {best.deviance - second.deviance:.1f} "
+                            f"(p = {second.p_value(best.deviance, 1):.2g}, needed < {level:.2g}).")
+        if p2 < level and pair.bic < best.bic:
             out.claimed, out.strengths = pair.effects, pair.strengths
             rivals = [f for f in pairs[1:] if f.bic - pair.bic < BIC_SEPARATION]
             out.indistinct = sorted({e for f in rivals for e in f.effects} - set(pair.effects))
             out.verdict = ("Two effects together explain the residuals: " + " and ".join(
                 f"{e} at {s:.3g}" for e, s in zip(pair.effects, pair.strengths))
-                + f": χ² {base_chi2:.1f} → {pair.chi2:.1f} (the second effect: p = {p2:.2g} over {best.effects[0]} alone).")
+                + f": χ² {pair.baseline_chi2:.1f} → {pair.chi2:.1f} (the second effect: p = {p2:.2g} over "
+                f"{best.effects[0]} alone).")
             if rivals:
                 out.verdict += " Not separable on these data from: " + "; ".join(
                     " + ".join(f.effects) for f in rivals) + "."

@@ -72,29 +72,33 @@ def synth(effects_spec, noise, seed, out, preset="test", key=None, work=None, wo
 def synth_many(cases, noise, seed, preset="test", work=None, workers=2, progress=print, scheduler=None,
                dry_run=False):
     """Several datasets [(effects_spec, out, key or None)] of one design, their runs in one batch (``work``:
-    default beside the first dataset). Returns [(out, key)]; with ``dry_run`` runs and writes nothing and returns
+    default beside the first dataset); an item (effects_spec, out, key, seed, noise) has its own packing seed and
+    noise. Returns [(out, key)]; with ``dry_run`` runs and writes nothing and returns
     study.plan's list."""
-    require("noise", noise, isinstance(noise, (int, float)) and 0 <= noise <= 0.5, "in [0, 0.5] (a fraction)")
-    require("seed", seed, isinstance(seed, int) and seed >= 1, "an integer >= 1")
     observations = design(preset)
     jobs = []
-    for spec, out, key in cases:
+    for spec, out, key, *own in cases:
+        case_seed, case_noise = own if own else (seed, noise)
+        require("noise", case_noise, isinstance(case_noise, (int, float)) and 0 <= case_noise <= 0.5,
+                "in [0, 0.5] (a fraction)")
+        require("seed", case_seed, isinstance(case_seed, int) and case_seed >= 1, "an integer >= 1")
         out = Path(out).resolve()
         key = Path(key).resolve() if key else default_key_path(out)
-        jobs.append((spec, out, key))
+        jobs.append((spec, out, key, case_seed, case_noise))
     work = Path(work).resolve() if work else default_work(jobs[0][1])
-    for spec, out, key in jobs:
+    for spec, out, key, _, _ in jobs:
         require("key", str(key), out not in key.parents, f"outside the dataset folder {out}")
         require("work", str(work), out not in work.parents and work != out, f"outside the dataset folder {out}")
     from .mix import inputs_digest
     inputs = inputs_digest(data.BUNDLED)  # the paper's mixes and rheology: the runs diagnose makes of our datasets
-    models = [study.Model(preset, seed, spec, nozzles=(), inputs=inputs) for spec, _, _ in jobs]
+    models = [study.Model(preset, case_seed, spec, nozzles=(), inputs=inputs) for spec, _, _, case_seed, _ in jobs]
     if dry_run:
         return study.plan([(observations, m, data.BUNDLED) for m in models], work)
     with results.exclusive([work], "extrudem synth"):
         study.run_many(observations, models, work, data.BUNDLED, workers=workers, progress=progress,
                        scheduler=scheduler)
-        return [_write(observations, model, out, key, work, noise, seed) for model, (_, out, key) in zip(models, jobs)]
+        return [_write(observations, model, out, key, work, case_noise, case_seed)
+                for model, (_, out, key, case_seed, case_noise) in zip(models, jobs)]
 
 
 def _write(observations, model, out, key, work, noise, seed):
