@@ -50,7 +50,7 @@ def diagnose(data, noise, seeds, probe_seeds, **kw):
     lik = ensemble.Likelihood(diagnosis.Measured([Obs(v) for v in data]), noise * np.abs(data), Y.mean(0), scatter)
     base = {s: Y[i] for i, s in enumerate(seeds) if s in probe_seeds}
     responses = [ensemble.Response.from_runs(e, base, {x: {s: specimen(s, e, x, **kw) for s in probe_seeds}
-                                                        for x in PROBES[e]}) for e in PATTERN]
+                                                        for x in PROBES[e]}, GROUPS) for e in PATTERN]
     return diagnosis.rank(lik, responses)
 
 

@@ -1,11 +1,15 @@
-"""The diagnosis statistics on constructed problems whose answer is known (no simulation)."""
+"""The diagnosis statistics on constructed problems whose answer is known (no simulation).
+
+Most problems here have a negligible packing scatter (an ensemble whose packings differ by 1e-7), so the
+likelihood is the diagonal Gaussian one and the expectations are those of weighted least squares; the ensemble's
+own statistics (scatter, marginalisation, calibration) are tested at the end against independent expectations."""
 import math
 
 import numpy as np
 import pytest
 from scipy import stats
 
-from extrudem import diagnosis
+from extrudem import diagnosis, ensemble
 from extrudem.data import Observation
 
 MIXES = {"M1": 3.3, "M2": 2.9, "M3": 2.5}
@@ -37,6 +41,17 @@ def effects(obs, baseline):
     }
 
 
+def likelihood(obs, base, sigma):
+    """The data against a base ensemble with no packing scatter to speak of: χ² of weighted least squares."""
+    Y = np.asarray(base, float) * (1 + 1e-7 * np.random.default_rng(0).standard_normal((20, len(base))))
+    scatter = ensemble.estimate_scatter(Y, [diagnosis.group(o) for o in obs])
+    return ensemble.Likelihood(diagnosis.Measured(obs), sigma, base, scatter)
+
+
+def response(name, strengths, deltas):
+    return ensemble.Response(name, strengths, deltas, np.zeros_like(np.asarray(deltas, float)))
+
+
 def problem(hidden, noise_seed, strengths):
     obs = design()
     base = np.array([0.15, 0.16, 0.17] + [40, 45, 50, 55] + [20, 22, 24, 26], float)
@@ -48,24 +63,26 @@ def problem(hidden, noise_seed, strengths):
     sigma = 0.03 * np.abs(clean)
     data = clean + sigma * rng.standard_normal(len(clean))
     obs = with_values(obs, data, sigma)
-    signatures = [diagnosis.Signature(n, strengths, [f(s) for s in strengths]) for n, f in truth.items()]
+    signatures = [response(n, strengths, [f(s) for s in strengths]) for n, f in truth.items()]
     return obs, base, sigma, signatures
 
 
-def test_signature_interpolates_through_zero_and_extends_linearly():
-    sig = diagnosis.Signature("x", [2.0, 1.0], [[4.0, 0.0], [1.0, 1.0]])  # unsorted on purpose
-    np.testing.assert_allclose(sig(0.0), [0, 0])
-    np.testing.assert_allclose(sig(0.5), [0.5, 0.5])
-    np.testing.assert_allclose(sig(1.5), [2.5, 0.5])
-    np.testing.assert_allclose(sig(3.0), [7.0, -1.0])  # the last segment continued
-    assert sig.limit == 4.0
-    np.testing.assert_allclose(sig.with_point(1.0, [2.0, 2.0])(1.0), [2.0, 2.0])
+def test_a_response_interpolates_through_zero_on_either_side_and_its_uncertainty_too():
+    r = ensemble.Response("x", [2.0, -1.0, 1.0], [[4.0, 0.0], [-2.0, 3.0], [1.0, 1.0]], [[4.0, 0.0], [1.0, 9.0],
+                                                                                         [1.0, 1.0]])  # unsorted
+    np.testing.assert_allclose(r(0.0)[0], [0, 0])
+    np.testing.assert_allclose(r(0.5)[0], [0.5, 0.5])
+    np.testing.assert_allclose(r(1.5)[0], [2.5, 0.5])
+    np.testing.assert_allclose(r(-0.5)[0], [-1.0, 1.5])
+    np.testing.assert_allclose(r(-0.5)[1], [0.25, 2.25])    # (0.5 * sd)², sd 1 and 3 at -1, 0 at 0
+    np.testing.assert_allclose(r(1.5)[1], [2.25, 0.25])     # ((1 + 2) / 2)² and ((1 + 0) / 2)²
+    assert (r.low, r.high) == (-1.0, 2.0)
 
 
 @pytest.mark.parametrize("hidden,value", [("a-bulk", 0.6), ("b-early", 1.3), ("c-walls", 0.8), ("d-mix", 1.1)])
 def test_a_hidden_effect_is_ranked_first_and_its_strength_found(hidden, value):
     obs, base, sigma, sigs = problem({hidden: value}, 7, [1.0, 2.0])
-    r = diagnosis.rank(obs, base, sigma, sigs)
+    r = diagnosis.rank(likelihood(obs, base, sigma), sigs)
     assert r.claimed == (hidden,), r.verdict
     assert r.strengths[0] == pytest.approx(value, rel=0.25)
     assert r.singles[0].reduced_chi2 < 2.0
@@ -76,20 +93,20 @@ def test_no_effect_is_claimed_in_noise_alone_beyond_the_stated_rate():
     trials = 200
     for seed in range(trials):
         obs, base, sigma, sigs = problem({}, seed, [1.0, 2.0])
-        claims += bool(diagnosis.rank(obs, base, sigma, sigs).claimed)
+        claims += bool(diagnosis.rank(likelihood(obs, base, sigma), sigs).claimed)
     # the family-wise rate is ALPHA = 1 %; 200 trials: more than 3 % would mean the guard is broken
     assert claims / trials <= 0.03
 
 
 def test_two_hidden_effects_are_both_claimed():
     obs, base, sigma, sigs = problem({"a-bulk": 0.5, "d-mix": 1.5}, 3, [1.0, 2.0])
-    r = diagnosis.rank(obs, base, sigma, sigs)
+    r = diagnosis.rank(likelihood(obs, base, sigma), sigs)
     assert set(r.claimed) == {"a-bulk", "d-mix"}, r.verdict
 
 
 def test_a_second_effect_too_weak_to_separate_is_named_as_such():
     obs, base, sigma, sigs = problem({"a-bulk": 0.8, "d-mix": 0.05}, 3, [1.0, 2.0])
-    r = diagnosis.rank(obs, base, sigma, sigs)
+    r = diagnosis.rank(likelihood(obs, base, sigma), sigs)
     assert r.claimed == ("a-bulk",), r.verdict
     assert r.unseparated in {"b-early", "c-walls", "d-mix"}
     assert f"A second effect cannot be separated on these data: the best addition, {r.unseparated}" in r.verdict
@@ -97,8 +114,8 @@ def test_a_second_effect_too_weak_to_separate_is_named_as_such():
 
 def test_candidates_with_the_same_signature_are_reported_as_indistinguishable():
     obs, base, sigma, sigs = problem({"b-early": 1.0}, 5, [1.0, 2.0])
-    twin = diagnosis.Signature("b-twin", sigs[1].strengths, sigs[1].deltas * 1.0000001)
-    r = diagnosis.rank(obs, base, sigma, sigs + [twin])
+    twin = response("b-twin", sigs[1].strengths, sigs[1].deltas * 1.0000001)
+    r = diagnosis.rank(likelihood(obs, base, sigma), sigs + [twin])
     assert set(r.claimed) <= {"b-early", "b-twin"} and len(r.claimed) == 1
     assert set(r.indistinct) | set(r.claimed) == {"b-early", "b-twin"}
     assert "cannot be told apart" in r.verdict
@@ -124,7 +141,7 @@ def test_seed_scatter_of_a_known_relative_spread():
     a = np.full(len(obs), 100.0)
     spread = np.where([o.experiment == "slump" for o in obs], 10.0, 0.0)
     s = diagnosis.seed_scatter(obs, [a - spread, a, a + spread])  # sample std 10 about a mean of 100
-    assert s["extrusion_force M1 D20"] == 0.0 and s["extrusion_force M3 D30"] == 0.0
+    assert s["extrusion M1 D20"] == 0.0 and s["extrusion M3 D30"] == 0.0
     assert s["slump M2"] == pytest.approx(0.1, rel=1e-12)
     sigma = diagnosis.scatter_sigma(obs, a, s)
     assert sigma[0] == pytest.approx(10.0) and sigma[-1] == 0.0
@@ -137,7 +154,7 @@ def test_the_strength_interval_is_the_analytic_one_for_a_linear_signature():
     sigma = np.full(len(obs), 0.5)
     rng = np.random.default_rng(11)
     data = base + 1.3 * g + sigma * rng.standard_normal(len(obs))
-    fit = diagnosis.fit_one(with_values(obs, data, sigma), base, sigma, diagnosis.Signature("lin", [1.0, 2.0], [g, 2 * g]))
+    fit = diagnosis.fit_one(likelihood(with_values(obs, data, sigma), base, sigma), response("lin", [1.0, 3.0], [g, 3 * g]))
     s_hat = float(np.sum(g * (data - base) / sigma ** 2) / np.sum((g / sigma) ** 2))  # weighted least squares
     half = 1.0 / math.sqrt(float(np.sum((g / sigma) ** 2)))
     assert fit.strengths[0] == pytest.approx(s_hat, rel=1e-5)
@@ -149,11 +166,92 @@ def test_the_strength_interval_is_the_analytic_one_for_a_linear_signature():
 def test_a_strength_the_data_do_not_bound_is_said_to_be_unbounded():
     obs, base, sigma, _ = problem({}, 4, [1.0, 2.0])
     step = 0.3 * base                      # the response saturates: full at 0.5 and above
-    sig = diagnosis.Signature("step", [0.5, 1.0, 2.0], [step, step, step], upper=2.0)
-    r = diagnosis.rank(with_values(obs, base + step, sigma), base, sigma, [sig])
+    sig = response("step", [0.5, 1.0, 2.0], [step, step, step])
+    r = diagnosis.rank(likelihood(with_values(obs, base + step, sigma), base, sigma), [sig])
     assert r.claimed == ("step",)
     lo, hi = r.singles[0].interval
     # below 0.5, χ²(s) = (1 - s/0.5)² Σ(step/σ)²: it reaches 1 at 0.5 (1 - 1/√Σ(step/σ)²)
     assert lo == pytest.approx(0.5 * (1 - 1 / math.sqrt(float(np.sum((step / sigma) ** 2)))), rel=1e-6)
     assert hi == pytest.approx(2.0)
-    assert "not bounded above" in r.verdict
+    assert "to at least 2 (the end of the probed range: not bounded there)" in r.verdict
+
+
+# ------------------------------------------------------------------- the ensemble: a random specimen
+def specimens(P, seed=3):
+    """Two runs: A (4 observations; a common shift of sd 8 % with loadings +, +, -, + and 3 % of their own) and
+    B (3 observations; 5 % common, 2 % own), independent of each other; P packings."""
+    rng = np.random.default_rng(seed)
+    mean = np.array([100.0, 200.0, 50.0, 80.0, 10.0, 20.0, 30.0])
+    sign = np.array([1, 1, -1, 1])
+    a = 0.08 * rng.standard_normal((P, 1)) * sign + 0.03 * rng.standard_normal((P, 4))
+    b = 0.05 * rng.standard_normal((P, 1)) + 0.02 * rng.standard_normal((P, 3))
+    return mean * (1 + np.hstack([a, b])), ["A"] * 4 + ["B"] * 3
+
+
+def test_the_packing_scatter_of_a_known_common_mode_and_own_spread():
+    Y, groups = specimens(4000)
+    s = ensemble.estimate_scatter(Y, groups)
+    a, b = s.runs
+    # loadings of equal magnitude 1/sqrt(n): the common variance per observation is common / n
+    assert math.sqrt(a.common / 4) == pytest.approx(0.08, rel=0.05) and math.sqrt(b.common / 3) == pytest.approx(0.05, rel=0.05)
+    assert list(np.sign(a.loading) * np.sign(a.loading[0])) == [1, 1, -1, 1]
+    np.testing.assert_allclose(np.sqrt(a.own), 0.03, rtol=0.08)
+    np.testing.assert_allclose(np.sqrt(b.own), 0.02, rtol=0.08)
+    assert np.all(s.relative[:4, 4:] == 0)  # runs independent
+    assert s.dof == 3999
+
+
+def test_the_likelihood_at_known_scales_is_the_gaussian_one():
+    Y, groups = specimens(6)
+    s = ensemble.estimate_scatter(Y, groups)
+    mean = Y.mean(axis=0)
+    sigma = 0.02 * mean
+
+    class Data:
+        def residuals(self, predicted):
+            return predicted - mean * 1.05
+    lik = ensemble.Likelihood(Data(), sigma, mean, s, marginalise=False)
+    C = np.diag(sigma ** 2) + (1 + 1 / 6) * s.absolute(mean)
+    delta = 0.01 * mean
+    r = mean + delta - mean * 1.05
+    assert lik.deviance(delta) == pytest.approx(-2 * stats.multivariate_normal(np.zeros(7), C).logpdf(r), rel=1e-10)
+    assert lik.chi2(delta) == pytest.approx(float(r @ np.linalg.solve(C, r)), rel=1e-10)
+
+
+def test_marginalising_an_estimated_variance_gives_student_t():
+    """One observation, no measurement noise, its variance s² estimated from P packings: averaged over the scaled
+    inverse χ²(ν = P − 1) posterior of the scale, the Gaussian becomes Student's t with ν degrees of freedom."""
+    P = 6
+    Y = 100 * (1 + 0.1 * np.random.default_rng(5).standard_normal((P, 1)))
+    s = ensemble.estimate_scatter(Y, ["A"])
+    mean = Y.mean(axis=0)
+    sd = math.sqrt((1 + 1 / P) * s.absolute(mean)[0, 0])
+    for z in (0.0, 1.0, 2.0, 3.0):
+        class Data:
+            def residuals(self, predicted, z=z):
+                return predicted - (mean + z * sd)
+        lik = ensemble.Likelihood(Data(), [1e-9], mean, s, own_nodes=400)  # a single observation: its own scale
+        density = math.exp(-lik.deviance(np.zeros(1)) / 2)
+        assert density == pytest.approx(stats.t(P - 1, scale=sd).pdf(z * sd), rel=0.03), z
+
+
+def test_false_claims_and_interval_coverage_on_a_random_specimen():
+    """The calibration bench (bench/diagnosis_calibration.py, its fake specimen fixed before the first run), 40
+    null and 40 hidden datasets, each with its own 8-packing ensemble: at most 3 claims on null data (α = 1 %:
+    P(≥ 4 of 40) = 0.0008 if calibrated) and the 95 % interval holding the hidden strength in at least 32 of 40
+    (P(≤ 31) = 0.002 at 95 % coverage)."""
+    import sys
+    from pathlib import Path
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
+    import diagnosis_calibration as bench
+    claims = inside = 0
+    for k in range(40):
+        seeds = list(range(1000 * k + 1, 1000 * k + 9))
+        rng = np.random.default_rng(10 ** 7 + k)
+        data = bench.specimen(10 ** 6 + k) * (1 + 0.03 * rng.standard_normal(bench.N))
+        claims += bool(bench.diagnose(data, 0.03, seeds, seeds[:3]).claimed)
+        e, x = bench.HIDDEN[k % len(bench.HIDDEN)]
+        data = bench.specimen(2 * 10 ** 6 + k, e, x) * (1 + 0.03 * rng.standard_normal(bench.N))
+        f = next(f for f in bench.diagnose(data, 0.03, seeds, seeds[:3]).singles if f.effects == (e,))
+        inside += f.interval95[0] <= x <= f.interval95[1]
+    assert claims <= 3 and inside >= 32, (claims, inside)

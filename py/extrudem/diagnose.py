@@ -17,7 +17,9 @@ defaults to ``out``), shared by every dataset diagnosed with the same ``runs`` f
    in asinh(x / default), linear near 0 and logarithmic far from it, either sign where the range has it), each on
    the ``probe_seeds`` packings of the base (common random numbers): the signature and its own uncertainty;
 3. ``refine`` rounds: a probe at the fitted strength of every candidate still in the running (p < 0.05, the two
-   best), so the response is known where the data point; a claimed pair is run together once.
+   best), moved onto the probe grid refined to half its spacing in round 1, a quarter in round 2, ... (so that
+   datasets whose fits lie close share these runs), so the response is known where the data point; a claimed
+   pair is run together once.
 
 Then the comparison reports of the base and of the model with the claimed effects, the ledger of the two
 versions with their error plot, and ``diagnosis.html`` / ``diagnosis.json``.
@@ -52,6 +54,8 @@ class Probe:
     low: float
     high: float
     scale: float
+    origin: float = 0.0   # the probe grid in u: origin + k step
+    step: float = 1.0
 
     def spec(self, name, value):
         return {name: {self.attribute: value}}
@@ -59,32 +63,48 @@ class Probe:
     def coordinate(self, x):
         return math.asinh(x / self.scale)
 
+    def refined(self, x, level):
+        """x moved onto the probe grid refined ``level`` times (spacing step / 2^level, inside the range): cases
+        whose fits lie close share their refinement runs."""
+        q = self.step / 2 ** level
+        u = self.origin + round((self.coordinate(x) - self.origin) / q) * q
+        u = min(max(u, self.coordinate(self.low)), self.coordinate(self.high))
+        return 0.0 if abs(u) < q / 2 else _round(self.scale * math.sinh(u))
+
 
 def _round(x):
     return float(f"{x:.3g}")
 
 
+def _grid(candidate, points):
+    """(scale, origin, step, [u]) of a candidate's probe grid in u = asinh(x / scale), 0 (the base) left out."""
+    scale = abs(candidate.default) or (candidate.high - candidate.low) / 10
+    ul, uh = math.asinh(candidate.low / scale), math.asinh(candidate.high / scale)
+    if ul >= 0:    # from the range's lower end (0: the base itself) up
+        h = (uh - ul) / (points if ul == 0 else points - 1)
+        us = [ul + k * h for k in range(0 if ul > 0 else 1, points + (0 if ul > 0 else 1))]
+        return scale, ul, h, us
+    if uh <= 0:    # a range of negative strengths: the mirror image
+        h = (uh - ul) / (points if uh == 0 else points - 1)
+        return scale, uh, h, [uh - k * h for k in range(0 if uh < 0 else 1, points + (0 if uh < 0 else 1))]
+    h = (uh - ul) / points  # both signs: an even grid over [ul, uh], the node near 0 dropped
+    return scale, ul, h, [u for u in (ul + k * h for k in range(points + 1)) if abs(u) > h / 2]
+
+
 def probe_strengths(candidate, points=PROBE_POINTS):
     """``points`` strengths across the candidate's physical range [low, high], evenly spaced in
     u = asinh(x / default) (linear for |x| below the default, logarithmic above), 0 (the base) left out."""
-    scale = abs(candidate.default) or (candidate.high - candidate.low) / 10
-    ul, uh = math.asinh(candidate.low / scale), math.asinh(candidate.high / scale)
-    if ul >= 0 or uh <= 0:  # one-signed range: points from its end nearer 0 outward, 0 itself is the base
-        start = ul if ul > 0 else 0.0
-        end = uh if ul >= 0 else ul
-        us = [start + (end - start) * k / points for k in range(1, points + 1)] if start == 0 else \
-             list(np.linspace(start, end, points))
-    else:  # both signs: an even grid over [ul, uh] with 0 on it, the nodes near 0 dropped
-        h = (uh - ul) / points
-        us = [ul + k * h for k in range(points + 1)]
-        us = [u for u in us if abs(u) > h / 2]
+    scale, _, _, us = _grid(candidate, points)
     return tuple(sorted({_round(min(max(scale * math.sinh(u), candidate.low), candidate.high)) for u in us}))
 
 
 def probes(catalogue, points=PROBE_POINTS):
     """{effect: Probe} of a catalogue {name: effects.Candidate}."""
-    return {name: Probe(c.attribute, probe_strengths(c, points), c.low, c.high, abs(c.default) or (c.high - c.low) / 10)
-            for name, c in catalogue.items()}
+    out = {}
+    for name, c in catalogue.items():
+        scale, origin, step, _ = _grid(c, points)
+        out[name] = Probe(c.attribute, probe_strengths(c, points), c.low, c.high, scale, origin, step)
+    return out
 
 
 def _predict(used, model, runs):
@@ -206,8 +226,10 @@ def _statistics(c, done, probe_seeds, names, catalogue, tolerance):
     c.sigma = c.likelihood.sigma()
     c.r0 = diagnosis.residuals(c.obs, c.p0)
     c.findings = diagnosis.structure(c.obs, c.r0 / c.sigma, {m: x.fineness_modulus for m, x in c.mixes.items()})
+    groups = [diagnosis.group(o) for o in c.obs]
     c.responses = {n: ensemble.Response.from_runs(n, base, {x: {s: p[c.keep] for s, p in by_seed.items()}
-                                                            for x, by_seed in probed[n].items()}) for n in names}
+                                                            for x, by_seed in probed[n].items()}, groups)
+                   for n in names}
     c.ranking = diagnosis.rank(c.likelihood, [c.responses[n] for n in names])
 
 
@@ -226,12 +248,12 @@ def _diagnose(cases, done, probe_seeds, names, catalogue, tolerance, refine, mos
         if done([(c, c.model(s)) for c in cases for s in c.seeds]):
             for c in cases:
                 _statistics(c, done, probe_seeds, names, catalogue, tolerance)
-    for _ in range(refine):  # probes where the data point
+    for level in range(1, refine + 1):  # probes where the data point, on a grid halved each round
         asked = []
         for c in cases:
             for f in [f for f in c.ranking.singles if f.p_value() < CONTENDER_P][:2]:
-                n, x = f.effects[0], _round(f.strengths[0])
-                u = catalogue[n].coordinate
+                n = f.effects[0]
+                x, u = catalogue[n].refined(f.strengths[0], level), catalogue[n].coordinate
                 if x != 0 and all(abs(u(x) - u(y)) > SAME_PROBE for y in c.probes[n]):
                     c.probes[n][x] = None
                     asked += [(c, c.model(s, catalogue[n].spec(n, x))) for s in probe_seeds]

@@ -50,8 +50,10 @@ def measurement_sigma(observations, tolerance=0.1):
 
 
 def group(o):
-    """The run an observation comes from, as a label: experiment, mix and nozzle."""
-    return f"{o.experiment} {o.mix}" + ("" if o.nozzle != o.nozzle else f" D{o.nozzle * 1e3:g}")
+    """The run an observation comes from, as a label: the experiment (slump, extrusion, ...), mix and nozzle — a
+    slump and its slump flow come from one run, a piston force and the extruded mass from another."""
+    e = experiments.of(o)
+    return f"{e.name if e else o.experiment} {o.mix}" + ("" if o.nozzle != o.nozzle else f" D{o.nozzle * 1e3:g}")
 
 
 def seed_scatter(observations, predictions):
@@ -195,7 +197,7 @@ def fit_pair(likelihood, res_a, res_b, candidates=1, alone=None):
         a, b = clip(x)
         (da, va), (db, vb) = res_a(a), res_b(b)
         return likelihood.deviance(da + db, va + vb)
-    ga, gb = np.linspace(*bounds[0], 21), np.linspace(*bounds[1], 21)
+    ga, gb = np.linspace(*bounds[0], 11), np.linspace(*bounds[1], 11)  # a start for Nelder-Mead, not the answer
     values = np.array([[cost((a, b)) for b in gb] for a in ga])
     i, j = np.unravel_index(np.argmin(values), values.shape)
     a_alone, b_alone = alone or (fit_one(likelihood, r).strengths[0] for r in (res_a, res_b))

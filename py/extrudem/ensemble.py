@@ -28,7 +28,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import special, stats
 
-QUANTILE_NODES = 48
+QUANTILE_NODES = 48    # nodes of a run's common-mode scale (ν = P − 1: the heavy tail)
+OWN_NODES = 16         # nodes of its own variances' scale (ν_own = (P − 1) × observations: nearly known)
 REL_FLOOR = 1e-4       # relative scatter floor: an observation equal in every packing still has some
 
 
@@ -131,14 +132,23 @@ class Response:
         self._s = np.sqrt(np.vstack([self.variances[:split], zero, self.variances[split:]]))
 
     @classmethod
-    def from_runs(cls, effect, base_by_seed, probes):
-        """``base_by_seed`` {seed: (N,)}; ``probes`` {strength: {seed: (N,)}} on seeds of the base (CRN)."""
+    def from_runs(cls, effect, base_by_seed, probes, groups=None):
+        """``base_by_seed`` {seed: (N,)}; ``probes`` {strength: {seed: (N,)}} on seeds of the base (CRN), at least
+        two each. The variance of a mean paired difference is pooled over the observations of one run (``groups``),
+        relative to the base's mean: a few packings give each observation a poorly known variance of its own."""
+        mean = np.abs(np.mean(list(base_by_seed.values()), axis=0))
+        mean = np.where(mean > 0, mean, 1.0)
+        labels = np.zeros(len(mean), int) if groups is None else np.unique(np.asarray(groups), return_inverse=True)[1]
         xs, ds, vs, ps = [], [], [], []
         for x, runs in sorted(probes.items()):
+            if len(runs) < 2:
+                raise ValueError(f"{effect} at {x:g}: a signature's uncertainty needs at least 2 packings, got {len(runs)}")
             diff = np.array([runs[s] - base_by_seed[s] for s in sorted(runs)], float)
+            rel = diff.var(axis=0, ddof=1) / mean ** 2
+            pooled = np.array([rel[labels == g].mean() for g in labels])
             xs.append(x)
             ds.append(diff.mean(axis=0))
-            vs.append(diff.var(axis=0, ddof=1) / len(diff) if len(diff) > 1 else np.full(diff.shape[1], np.inf))
+            vs.append(pooled * mean ** 2 / len(diff))
             ps.append(len(diff))
         return cls(effect, xs, ds, vs, tuple(ps))
 
@@ -170,56 +180,58 @@ class Likelihood:
     ``measured``: an object with ``residuals(predicted)`` (extrudem.diagnosis.Measured: bounds that hold leave no
     residual); ``sigma_meas`` (N,); ``mean`` ȳ (N,); ``scatter``: :class:`Scatter`. Each run's specimen is its own:
     the covariance is block-diagonal by run, and in each run the common mode's scale τ_c² (ν = P − 1) and the own
-    variances' scale τ_o² (ν_own) are marginalised on their own posteriors."""
+    variances' scale τ_o² (ν_own) are marginalised on their own posteriors (``marginalise`` False: both at 1)."""
 
-    def __init__(self, measured, sigma_meas, mean, scatter, nodes=QUANTILE_NODES):
+    def __init__(self, measured, sigma_meas, mean, scatter, nodes=QUANTILE_NODES, own_nodes=OWN_NODES, marginalise=True):
         self.measured, self.mean, self.scatter = measured, np.asarray(mean, float), scatter
         self.var_meas = np.asarray(sigma_meas, float) ** 2
         self.n = len(self.mean)
         self.inflate = 1.0 + 1.0 / scatter.packings      # the data's specimen and our mean's error
         q = (np.arange(nodes) + 0.5) / nodes
-        self.tau_common = scatter.dof / stats.chi2.ppf(q, scatter.dof)
-        self.runs = []
-        for r in scatter.runs:
-            scale = np.abs(self.mean[r.index])
-            qo = (np.arange(8) + 0.5) / 8
-            tau_own = r.dof_own / stats.chi2.ppf(qo, r.dof_own)
-            self.runs.append((r.index, self.inflate * r.common, r.loading * scale, self.inflate * r.own * scale ** 2,
-                              tau_own))
+        qo = (np.arange(own_nodes) + 0.5) / own_nodes
+        self.tau_common = scatter.dof / stats.chi2.ppf(q, scatter.dof) if marginalise else np.ones(1)
+        # the runs side by side (observations in run order): one pass of array operations per evaluation
+        self.order = np.concatenate([r.index for r in scatter.runs])
+        sizes = [len(r.index) for r in scatter.runs]
+        self.starts = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(int)
+        self.sizes = np.array(sizes)
+        scale = np.abs(self.mean[self.order])
+        self.g = np.concatenate([r.loading for r in scatter.runs]) * scale
+        self.own = self.inflate * np.concatenate([r.own for r in scatter.runs]) * scale ** 2
+        self.common = self.inflate * np.array([r.common for r in scatter.runs])
+        tau_own = np.array([r.dof_own / stats.chi2.ppf(qo, r.dof_own) if marginalise else np.ones(1)
+                            for r in scatter.runs]).T                       # (own nodes, runs)
+        self.tau_own = np.repeat(tau_own, self.sizes, axis=1)               # (own nodes, N)
 
-    def _terms(self, delta, extra):
-        """Per run and node: (quadratic form, log det) of C on the (own × common) node grid."""
-        r = self.measured.residuals(self.mean + delta)
-        d = self.var_meas + (0.0 if extra is None else np.asarray(extra, float))
-        for idx, common, g, own, tau_own in self.runs:
-            M = d[idx][None, :] + tau_own[:, None] * own[None, :]          # (no, n): the diagonal part
-            rMr = (r[idx] ** 2 / M).sum(axis=1)
-            gMr = (g * r[idx] / M).sum(axis=1)
-            gMg = (g * g / M).sum(axis=1)
-            c = self.tau_common[None, :] * common                          # (1, nc)
-            denom = 1.0 + c * gMg[:, None]                                 # (no, nc)
-            quad = rMr[:, None] - c * gMr[:, None] ** 2 / denom
-            logdet = np.log(M).sum(axis=1)[:, None] + np.log(denom)
-            yield quad, logdet, len(idx)
+    def _sums(self, delta, extra):
+        r = self.measured.residuals(self.mean + delta)[self.order]
+        d = (self.var_meas + (0.0 if extra is None else np.asarray(extra, float)))[self.order]
+        M = d[None, :] + self.tau_own * self.own[None, :]                   # (own nodes, N): the diagonal part
+
+        def per_run(x):
+            return np.add.reduceat(x, self.starts, axis=-1)
+        return per_run(r * r / M), per_run(self.g * r / M), per_run(self.g * self.g / M), per_run(np.log(M))
 
     def deviance(self, delta, extra=None):
         """−2 ln L of the prediction ȳ + ``delta`` with extra independent variance ``extra`` (N,)."""
-        total = 0.0
-        for quad, logdet, n in self._terms(delta, extra):
-            logn = -0.5 * (quad + logdet + n * math.log(2 * math.pi))
-            total += -2.0 * (special.logsumexp(logn) - math.log(logn.size))
-        return float(total)
+        rMr, gMr, gMg, logM = self._sums(delta, extra)                      # (own nodes, runs)
+        c = self.tau_common[:, None, None] * self.common[None, None, :]     # (common nodes, 1, runs)
+        denom = 1.0 + c * gMg[None]                                         # (common, own, runs)
+        logn = -0.5 * (rMr[None] - c * gMr[None] ** 2 / denom + logM[None] + np.log(denom)
+                       + self.sizes * math.log(2 * math.pi))
+        nodes = logn.shape[0] * logn.shape[1]
+        return float(np.sum(-2.0 * (special.logsumexp(logn, axis=(0, 1)) - math.log(nodes))))
 
     def chi2(self, delta, extra=None):
         """rᵀ C⁻¹ r at the estimated scales (τ² = 1)."""
-        r = self.measured.residuals(self.mean + delta)
-        d = self.var_meas + (0.0 if extra is None else np.asarray(extra, float))
-        total = 0.0
-        for idx, c, g, own, _ in self.runs:
-            M = d[idx] + own
-            gMr, gMg = float((g * r[idx] / M).sum()), float((g * g / M).sum())
-            total += float((r[idx] ** 2 / M).sum()) - c * gMr ** 2 / (1 + c * gMg)
-        return total
+        r = self.measured.residuals(self.mean + delta)[self.order]
+        d = (self.var_meas + (0.0 if extra is None else np.asarray(extra, float)))[self.order]
+        M = d + self.own
+
+        def per_run(x):
+            return np.add.reduceat(x, self.starts)
+        gMr, gMg = per_run(self.g * r / M), per_run(self.g * self.g / M)
+        return float(np.sum(per_run(r * r / M) - self.common * gMr ** 2 / (1 + self.common * gMg)))
 
     def sigma(self, extra=None):
         """Each observation's standard deviation at τ² = 1 (the diagonal of C)."""
