@@ -16,10 +16,10 @@ defaults to ``out``), shared by every dataset diagnosed with the same ``runs`` f
 2. every catalogue effect at ``probe_points`` strengths across its physical range (``probe_strengths``: evenly
    in asinh(x / default), linear near 0 and logarithmic far from it, either sign where the range has it), each on
    the ``probe_seeds`` packings of the base (common random numbers): the signature and its own uncertainty;
-3. ``refine`` rounds: a probe at the fitted strength of every candidate still in the running (p < 0.05, the two
-   best), moved onto the probe grid refined to half its spacing in round 1, a quarter in round 2, ... (so that
-   datasets whose fits lie close share these runs), so the response is known where the data point; a claimed
-   pair is run together once.
+3. ``refine`` rounds: for the best candidate still in the running (p < 0.05), probes at the grid point nearest
+   its fitted strength and at its two neighbours, on the probe grid refined to half its spacing in round 1, a
+   quarter in round 2, ... (so that datasets whose fits lie close share these runs): the response is known
+   where the data point, its curvature too; a claimed pair is run together once.
 
 Then the comparison reports of the base and of the model with the claimed effects, the ledger of the two
 versions with their error plot, and ``diagnosis.html`` / ``diagnosis.json``.
@@ -41,7 +41,8 @@ from .validate import require
 FIRST_PACKINGS = 4        # base packings before the data's uncertainty decides how many more
 PROBE_SEEDS = (1, 2, 3)   # packings every probe runs on (common random numbers with the base)
 PROBE_POINTS = 4          # probes per effect across its physical range
-CONTENDER_P = 0.05        # refinement: candidates with a likelihood-ratio p below this (the two best)
+CONTENDER_P = 0.05        # refinement: candidates with a likelihood-ratio p below this ...
+CONTENDERS = 1            # ... the best of them
 SAME_PROBE = 0.02         # a new probe closer than this (in asinh units) to an old one is not run
 
 
@@ -64,12 +65,14 @@ class Probe:
         return math.asinh(x / self.scale)
 
     def refined(self, x, level):
-        """x moved onto the probe grid refined ``level`` times (spacing step / 2^level, inside the range): cases
-        whose fits lie close share their refinement runs."""
+        """The strengths that bracket x on the probe grid refined ``level`` times (spacing step / 2^level): the
+        grid point nearest x and its two neighbours, inside the range and not 0 (the base). On a shared grid,
+        datasets whose fits lie close share these runs."""
         q = self.step / 2 ** level
-        u = self.origin + round((self.coordinate(x) - self.origin) / q) * q
-        u = min(max(u, self.coordinate(self.low)), self.coordinate(self.high))
-        return 0.0 if abs(u) < q / 2 else _round(self.scale * math.sinh(u))
+        k = round((self.coordinate(x) - self.origin) / q)
+        lo, hi = self.coordinate(self.low), self.coordinate(self.high)
+        us = [self.origin + j * q for j in (k - 1, k, k + 1)]
+        return sorted({_round(self.scale * math.sinh(u)) for u in us if lo - 1e-9 <= u <= hi + 1e-9 and abs(u) > q / 2})
 
 
 def _round(x):
@@ -251,12 +254,13 @@ def _diagnose(cases, done, probe_seeds, names, catalogue, tolerance, refine, mos
     for level in range(1, refine + 1):  # probes where the data point, on a grid halved each round
         asked = []
         for c in cases:
-            for f in [f for f in c.ranking.singles if f.p_value() < CONTENDER_P][:2]:
+            for f in [f for f in c.ranking.singles if f.p_value() < CONTENDER_P][:CONTENDERS]:
                 n = f.effects[0]
-                x, u = catalogue[n].refined(f.strengths[0], level), catalogue[n].coordinate
-                if x != 0 and all(abs(u(x) - u(y)) > SAME_PROBE for y in c.probes[n]):
-                    c.probes[n][x] = None
-                    asked += [(c, c.model(s, catalogue[n].spec(n, x))) for s in probe_seeds]
+                u = catalogue[n].coordinate
+                for x in catalogue[n].refined(f.strengths[0], level):
+                    if all(abs(u(x) - u(y)) > SAME_PROBE for y in c.probes[n]):
+                        c.probes[n][x] = None
+                        asked += [(c, c.model(s, catalogue[n].spec(n, x))) for s in probe_seeds]
         if not done(asked):
             break
         for c in {id(c): c for c, _ in asked}.values():
