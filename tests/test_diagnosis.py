@@ -143,8 +143,6 @@ def test_seed_scatter_of_a_known_relative_spread():
     s = diagnosis.seed_scatter(obs, [a - spread, a, a + spread])  # sample std 10 about a mean of 100
     assert s["extrusion M1 D20"] == 0.0 and s["extrusion M3 D30"] == 0.0
     assert s["slump M2"] == pytest.approx(0.1, rel=1e-12)
-    sigma = diagnosis.scatter_sigma(obs, a, s)
-    assert sigma[0] == pytest.approx(10.0) and sigma[-1] == 0.0
 
 
 def test_the_strength_interval_is_the_analytic_one_for_a_linear_signature():

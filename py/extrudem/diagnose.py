@@ -292,8 +292,10 @@ def _finish(c, catalogue, runs, where, progress, tolerance, seconds, run_count):
     def predictor(p):
         at = {id(o): v for o, v in zip(c.obs, p)}
         return lambda o: (at[id(o)], "")
-    errors = [pipeline.record_version(ledger_path, c.obs, predictor(p), m, c.data_dir, tolerance, c.groups_scatter,
-                                      label) for label, m, p in versions]
+    import json
+    sigma = {json.dumps(pipeline.observation_key(o)): float(s) for o, s in zip(c.obs, c.sigma)}
+    errors = [pipeline.record_version(ledger_path, c.obs, predictor(p), m, c.data_dir, tolerance, sigma, label)
+              for label, m, p in versions]
     reports = {}
     for label, m, _ in ([] if where is None else versions):  # each a page of one packing (the first seed)
         folder = c.out / ("compare-base" if label == "base" else "compare-" + m.tag)
@@ -308,6 +310,7 @@ def _finish(c, catalogue, runs, where, progress, tolerance, seconds, run_count):
         "probe_seeds": list(c.probe_seeds),
         "packings_needed": getattr(c, "packings_needed", None), "packing_share": getattr(c, "packing_share", None),
         "observations": n, "seed_scatter": c.groups_scatter,
+        "sigma": [[pipeline.observation_key(o), float(s)] for o, s in zip(c.obs, c.sigma)],
         "common_scatter": {diagnosis.group(c.obs[run.index[0]]): math.sqrt(run.common) for run in c.scatter.runs},
         "failing": [_row(o, p, s) for o, p, res, s in zip(c.obs, c.p0, c.r0, c.sigma) if abs(res) > s],
         "findings": [f.__dict__ for f in c.findings],

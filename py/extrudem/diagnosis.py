@@ -68,11 +68,6 @@ def seed_scatter(observations, predictions):
     return out
 
 
-def scatter_sigma(observations, predicted, scatter):
-    """Absolute seed scatter of each prediction, from ``seed_scatter``'s relative values."""
-    return np.array([scatter.get(group(o), 0.0) * abs(p) for o, p in zip(observations, predicted)])
-
-
 class Measured:
     """The measured side of a χ², as arrays: values and which are lower/upper bounds."""
 
@@ -99,12 +94,20 @@ def chi2(observations, predicted, sigma):
     return float(np.sum((residuals(observations, predicted) / sigma) ** 2))
 
 
+def _mean_relative(r, observations):
+    """Mean |residual| / |measured| over the observations with a non-zero measured value (a slump that stands
+    measures 0 mm: no relative error to give)."""
+    measured = np.abs([o.value for o in observations])
+    nonzero = measured > 0
+    return float(np.mean(np.abs(r)[nonzero] / measured[nonzero])) if nonzero.any() else math.nan
+
+
 def errors(observations, predicted, sigma, k):
     """A model version's errors: χ², reduced χ² (k fitted parameters), mean relative error, failing count."""
     r = residuals(observations, predicted)
     c = float(np.sum((r / sigma) ** 2))
     return {"chi2": c, "reduced_chi2": c / max(len(r) - k, 1),
-            "mean_relative_error": float(np.mean(np.abs(r) / np.abs([o.value for o in observations]))),
+            "mean_relative_error": _mean_relative(r, observations),
             "failing": int(np.sum(np.abs(r) > sigma))}
 
 

@@ -58,24 +58,19 @@ def with_inputs(model, data_dir):
     return model if model.inputs else dataclasses.replace(model, inputs=mix.inputs_digest(data_dir))
 
 
-def ledger_sigma(observations, tolerance=0.1, scatter=None):
-    """The ledger's one uncertainty rule, the same for every version it records (so its rows compare):
-    σ² = σ_meas² + 2 (s_g |y|)², σ_meas the stated uncertainty (or ``tolerance`` × the value), y the measured
-    value, s_g the relative packing scatter of the observation's run ({group: s}, extrudem.diagnosis.seed_scatter,
-    as a diagnosis states it); without a scatter, σ_meas alone."""
-    import numpy as np
-    from . import diagnosis
-    sigma = diagnosis.measurement_sigma(observations, tolerance)
-    if scatter:
-        measured = np.array([o.value for o in observations], float)
-        sigma = np.sqrt(sigma ** 2 + 2 * diagnosis.scatter_sigma(observations, measured, scatter) ** 2)
-    return sigma
+def observation_key(o):
+    """An observation's name in a diagnosis.json's ``sigma`` list: experiment, mix, nozzle [mm], time [s]."""
+    import math
+    return [o.experiment, o.mix, None if math.isnan(o.nozzle) else round(o.nozzle * 1e3, 3),
+            None if math.isnan(o.time) else o.time]
 
 
-def record_version(ledger_path, observations, predict, model, data_dir, tolerance=0.1, scatter=None, label=None):
+def record_version(ledger_path, observations, predict, model, data_dir, tolerance=0.1, sigma=None, label=None):
     """Put ``model``'s errors on the dataset into the ledger (the one writer of ledger rows). ``predict``:
-    observation -> (value or None, note); ``scatter``: the packing scatter ({group: relative}), by default the
-    one a diagnosis.json beside the ledger states. Returns the row's errors (extrudem.diagnosis.errors)."""
+    observation -> (value or None, note). The uncertainty, the same for every version of the ledger: ``sigma``
+    {observation key: σ} as a diagnosis states it (measurement and the base ensemble's packing scatter, absolute),
+    by default the one of a diagnosis.json beside the ledger; without one, the measurement's alone. Returns the
+    row's errors (extrudem.diagnosis.errors)."""
     import json
     import numpy as np
     from . import diagnosis, ledger
@@ -83,11 +78,15 @@ def record_version(ledger_path, observations, predict, model, data_dir, toleranc
     used = [o for o, v in predicted if v is not None]
     p = np.array([v for _, v in predicted if v is not None], float)
     beside = Path(ledger_path).parent / "diagnosis.json"
-    if scatter is None and beside.is_file():
-        scatter = json.loads(beside.read_text())["seed_scatter"]
-    err = diagnosis.errors(used, p, ledger_sigma(used, tolerance, scatter), len(model.effects))
+    if sigma is None and beside.is_file():
+        sigma = {json.dumps(k): s for k, s in json.loads(beside.read_text()).get("sigma", [])}
+    if sigma and all(json.dumps(observation_key(o)) in sigma for o in used):
+        s = np.array([sigma[json.dumps(observation_key(o))] for o in used], float)
+        rule = "measurement and packing scatter (the diagnosis's base ensemble)"
+    else:
+        s, rule = diagnosis.measurement_sigma(used, tolerance), "measurement only"
+    err = diagnosis.errors(used, p, s, len(model.effects))
     label = label or ("base" if not model.effects else "+ " + model.effects_text)
     ledger.record(ledger_path, label, model.effects_text, model.preset, model.seed, len(used), err["chi2"],
-                  err["reduced_chi2"], err["mean_relative_error"], err["failing"], data_dir,
-                  sigma="measurement and packing scatter (scaled by the measured value)" if scatter else "measurement only")
+                  err["reduced_chi2"], err["mean_relative_error"], err["failing"], data_dir, sigma=rule)
     return err
