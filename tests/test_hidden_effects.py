@@ -58,14 +58,16 @@ def test_the_dataset_does_not_reveal_the_hidden_effect(campaign):
     assert c["key"]["seed"] == 101 and 101 not in campaign["wall-slip"]["diagnosis"]["seeds"]
 
 
-# Measured in the first run of this test (2026-12-15, commit a77cc6b; 8 base packings, the
-# rule's cap; refinement then snapped the fit onto an existing probe, since replaced by probes bracketing it):
+# Measured from a fresh clone (2026-12-15, commit 426f2fb; 8 base packings, the rule's cap here; the refinement
+# bracketing the fit); the first run (a77cc6b, refinement snapped onto an existing probe) gave thixotropy 5.86,
+# 95 % interval 5.26-9.62:
 FAILS = {
     "herschel-bulkley": "no claim: the best, rolling-resistance, lowers the deviance by 0.4 (chi2 15.9 -> 15.1 for "
                         "N = 16, p = 0.51); herschel-bulkley fitted at 0.036, 95 % interval -0.273 to 0.779 (p = 0.93): "
                         "shear thinning at n - 1 = -0.4 barely moves the `test` observables",
-    "thixotropy": "claimed, fitted at 5.86 with 95 % interval 5.26 to 9.62, which misses 5.0 (chi2 503.8 -> 6.2 for "
-                  "N = 16): the response was interpolated linearly from 0 to the probe at 6.26 Pa/s",
+    "thixotropy": "claimed, fitted at 5.84 with 95 % interval 5.11 to 7.57, which misses 5.0 (chi2 503.8 -> 6.2 for "
+                  "N = 16): the response is strongly non-linear below the first probe (6.26 Pa/s) and its "
+                  "interpolation error is not in the signature's variance",
 }
 
 
