@@ -33,6 +33,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from scipy import stats
 
 from . import diagnosis, effects, ensemble, ledger, mix, pipeline, results, study
 from .results import write_json
@@ -222,14 +223,14 @@ def _statistics(c, done, probe_seeds, names, catalogue, tolerance):
     base = {s: p[c.keep] for s, p in base.items()}
     Y = np.array([base[s] for s in c.seeds])
     c.p0 = Y.mean(axis=0)
-    c.scatter = ensemble.estimate_scatter(Y, [diagnosis.group(o) for o in c.obs])
+    groups = [diagnosis.group(o) for o in c.obs]
+    c.scatter = ensemble.estimate_scatter(Y, groups)
     c.groups_scatter = diagnosis.seed_scatter(c.obs, list(Y))
     c.sigma_meas = diagnosis.measurement_sigma(c.obs, tolerance)
     c.likelihood = ensemble.Likelihood(diagnosis.Measured(c.obs), c.sigma_meas, c.p0, c.scatter)
     c.sigma = c.likelihood.sigma()
     c.r0 = diagnosis.residuals(c.obs, c.p0)
     c.findings = diagnosis.structure(c.obs, c.r0 / c.sigma, {m: x.fineness_modulus for m, x in c.mixes.items()})
-    groups = [diagnosis.group(o) for o in c.obs]
     c.responses = {n: ensemble.Response.from_runs(n, base, {x: {s: p[c.keep] for s, p in by_seed.items()}
                                                             for x, by_seed in probed[n].items()}, groups)
                    for n in names}
@@ -281,7 +282,6 @@ def _diagnose(cases, done, probe_seeds, names, catalogue, tolerance, refine, mos
 
 def _finish(c, catalogue, runs, where, progress, tolerance, seconds, run_count):
     """Ledger, comparison reports, diagnosis.html and diagnosis.json of one case."""
-    from scipy import stats
     r = c.ranking
     versions = [("base", c.model(), c.p0)]
     if c.confirmed:
@@ -292,8 +292,7 @@ def _finish(c, catalogue, runs, where, progress, tolerance, seconds, run_count):
     def predictor(p):
         at = {id(o): v for o, v in zip(c.obs, p)}
         return lambda o: (at[id(o)], "")
-    import json
-    sigma = {json.dumps(pipeline.observation_key(o)): float(s) for o, s in zip(c.obs, c.sigma)}
+    sigma = {pipeline.observation_key(o): float(s) for o, s in zip(c.obs, c.sigma)}
     errors = [pipeline.record_version(ledger_path, c.obs, predictor(p), m, c.data_dir, tolerance, sigma, label)
               for label, m, p in versions]
     reports = {}
@@ -310,7 +309,7 @@ def _finish(c, catalogue, runs, where, progress, tolerance, seconds, run_count):
         "probe_seeds": list(c.probe_seeds),
         "packings_needed": getattr(c, "packings_needed", None), "packing_share": getattr(c, "packing_share", None),
         "observations": n, "seed_scatter": c.groups_scatter,
-        "sigma": [[pipeline.observation_key(o), float(s)] for o, s in zip(c.obs, c.sigma)],
+        "sigma": [[list(k), s] for k, s in sigma.items()],
         "common_scatter": {diagnosis.group(c.obs[run.index[0]]): math.sqrt(run.common) for run in c.scatter.runs},
         "failing": [_row(o, p, s) for o, p, res, s in zip(c.obs, c.p0, c.r0, c.sigma) if abs(res) > s],
         "findings": [f.__dict__ for f in c.findings],

@@ -249,12 +249,11 @@ def rank(likelihood, responses, alpha=ALPHA):
     if not singles:
         out.verdict = "No candidate effects in the catalogue."
         return out
-    base, n = singles[0], singles[0].n
-    best = singles[0]
+    best, n = singles[0], singles[0].n
     significant = [f for f in singles if f.p_value() < alpha / K]
     if best not in significant:
         out.verdict = (f"No candidate explains the residuals: the best, {best.effects[0]}, lowers the deviance by "
-                       f"{best.delta_deviance:.1f} (χ² {base.baseline_chi2:.1f} → {best.chi2:.1f} for N = {n}; "
+                       f"{best.delta_deviance:.1f} (χ² {best.baseline_chi2:.1f} → {best.chi2:.1f} for N = {n}; "
                        f"p = {best.p_value():.2g}, needed < {alpha / K:.2g}).")
         return out
     out.claimed, out.strengths = best.effects, best.strengths

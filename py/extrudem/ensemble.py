@@ -6,21 +6,22 @@ Conventions (SI; residual = model − measurement; N observations in use):
 * **Ensemble.** The base model runs at P packing seeds: Y (P, N). Its mean ȳ estimates the model's
   expectation; the measured specimen is one more random arrangement, independent of ours.
 * **Packing scatter** (:func:`estimate_scatter`). Run by run (one run, one specimen), the relative deviations
-  (y − ȳ)/|ȳ| of the P packings give a common mode (their first principal component: the specimen moves all of
-  the run's observations together, each with its own loading and sign; ν = P − 1 degrees of freedom) and each
+  (y − ȳ)/|ȳ| of the P packings give a common mode (the specimen moves all of the run's observations together:
+  signs from their first principal component, loadings of equal size; ν = P − 1 degrees of freedom) and each
   observation's own variance (shrunk toward the run's mean). S = D R D, D = diag(|ȳ|), in the quantity's units;
   different runs are independent (the measured specimens of different tests are).
 * **Signature** (:class:`Response`). Each probe (an effect at strength x_j) runs on a subset of the base's seeds
   (common random numbers): the paired differences y(x_j, p) − y(0, p) have mean Δ_j and a variance of that mean
-  v_j = var_p / P_j (their own uncertainty). Between probes Δ is interpolated linearly in x through (0, 0), its
-  variance as the square of the interpolated standard deviation (neighbouring probes share packings, so their
-  errors are positively correlated: this is the upper bound). Strengths outside the probed span are not fitted.
-* **Likelihood** (:class:`Likelihood`). r = ȳ + Δ(x) − measured; C(x) = diag(σ_meas² + v(x)) + τ² (1 + 1/P) S:
-  the measured specimen's scatter and our mean's, block by block (one run, one specimen). The scale τ_g² of
-  each run's estimated block is not known exactly: with ν degrees of freedom its posterior is the scaled inverse
-  χ²(ν, 1), and the likelihood is marginalised over it on ``QUANTILE_NODES`` equal-probability nodes, run by run
-  (a t-like likelihood: few packings, heavier tails). The
-  deviance −2 ln L is what fits minimise and likelihood-ratio tests compare; ``chi2`` is rᵀC⁻¹r at τ² = 1.
+  v_j = var_p / P_j (their own uncertainty; var_p pooled over the run's observations, relative to the base).
+  Between probes Δ is interpolated linearly in x through (0, 0), its variance as the square of the interpolated
+  standard deviation (neighbouring probes share packings, so their errors are positively correlated: this is the
+  upper bound). Strengths outside the probed span are not fitted.
+* **Likelihood** (:class:`Likelihood`). r = ȳ + Δ(x) − measured; C(x) = diag(σ_meas² + v(x)) + (1 + 1/P) S:
+  the measured specimen's scatter and our mean's, block by block (one run, one specimen). The scales of each
+  run's common mode (ν = P − 1) and own variances (ν_own) are not known exactly: their posteriors are scaled
+  inverse χ²(ν, 1), and the likelihood is marginalised over them on ``QUANTILE_NODES`` × ``OWN_NODES``
+  equal-probability nodes, run by run (a t-like likelihood: few packings, heavier tails). The deviance −2 ln L
+  is what fits minimise and likelihood-ratio tests compare; ``chi2`` is rᵀC⁻¹r at the estimated scales.
 """
 import math
 from dataclasses import dataclass
@@ -66,16 +67,12 @@ class Scatter:
         d = np.abs(np.asarray(values, float))
         return self.relative * np.outer(d, d)
 
-    @property
-    def relative_sd(self):
-        return np.sqrt(np.diag(self.relative))
-
 
 def estimate_scatter(Y, groups=None):
     """:class:`Scatter` from the base ensemble Y (P packings, N observations), P >= 3, ``groups`` the run of each
-    observation. Per run, the relative deviations (y − ȳ)/|ȳ| give the common mode as their first principal
-    component (one specimen moves all of a run's observations, each by its own loading and sign: a taller slump is
-    a narrower flow) and the rest as each observation's own variance, shrunk toward the run's mean own variance
+    observation. Per run, the relative deviations (y − ȳ)/|ȳ| give the common mode (one specimen moves all of a
+    run's observations: the signs of their first principal component — a taller slump is a narrower flow — and
+    loadings of equal size) and the rest as each observation's own variance, shrunk toward the run's mean own variance
     with the Opgen-Rhein–Strimmer intensity (BMC Bioinformatics 8 (2007) S3) — few packings leave a single
     observation's variance poorly known, the run's pooled one well."""
     Y = np.asarray(Y, float)
@@ -111,12 +108,11 @@ def estimate_scatter(Y, groups=None):
 @dataclass
 class Response:
     """How the ensemble moves with one effect's strength: probe strengths (non-zero, either sign), the mean paired
-    difference to the base at each (m, N) and the variance of that mean (m, N), and the packings of each."""
+    difference to the base at each (m, N) and the variance of that mean (m, N)."""
     effect: str
     strengths: np.ndarray
     deltas: np.ndarray
     variances: np.ndarray
-    packings: tuple = ()
 
     def __post_init__(self):
         order = np.argsort(self.strengths)
@@ -139,7 +135,7 @@ class Response:
         mean = np.abs(np.mean(list(base_by_seed.values()), axis=0))
         mean = np.where(mean > 0, mean, 1.0)
         labels = np.zeros(len(mean), int) if groups is None else np.unique(np.asarray(groups), return_inverse=True)[1]
-        xs, ds, vs, ps = [], [], [], []
+        xs, ds, vs = [], [], []
         for x, runs in sorted(probes.items()):
             if len(runs) < 2:
                 raise ValueError(f"{effect} at {x:g}: a signature's uncertainty needs at least 2 packings, got {len(runs)}")
@@ -149,8 +145,7 @@ class Response:
             xs.append(x)
             ds.append(diff.mean(axis=0))
             vs.append(pooled * mean ** 2 / len(diff))
-            ps.append(len(diff))
-        return cls(effect, xs, ds, vs, tuple(ps))
+        return cls(effect, xs, ds, vs)
 
     @property
     def low(self):
@@ -166,12 +161,6 @@ class Response:
         w = (x - self._x[k]) / (self._x[k + 1] - self._x[k])
         return (self._y[k] + w * (self._y[k + 1] - self._y[k]),
                 ((1 - w) * self._s[k] + w * self._s[k + 1]) ** 2)
-
-    def with_probe(self, x, delta, variance, packings):
-        keep = np.abs(self.strengths - x) > 1e-9 * max(1.0, abs(x))
-        return Response(self.effect, np.append(self.strengths[keep], x), np.vstack([self.deltas[keep], delta]),
-                        np.vstack([self.variances[keep], variance]), tuple(np.array(self.packings)[keep]) + (packings,)
-                        if self.packings else ())
 
 
 class Likelihood:

@@ -59,10 +59,10 @@ def with_inputs(model, data_dir):
 
 
 def observation_key(o):
-    """An observation's name in a diagnosis.json's ``sigma`` list: experiment, mix, nozzle [mm], time [s]."""
+    """An observation's name in a diagnosis.json's ``sigma`` list: (experiment, mix, nozzle [mm], time [s])."""
     import math
-    return [o.experiment, o.mix, None if math.isnan(o.nozzle) else round(o.nozzle * 1e3, 3),
-            None if math.isnan(o.time) else o.time]
+    return (o.experiment, o.mix, None if math.isnan(o.nozzle) else round(o.nozzle * 1e3, 3),
+            None if math.isnan(o.time) else o.time)
 
 
 def record_version(ledger_path, observations, predict, model, data_dir, tolerance=0.1, sigma=None, label=None):
@@ -79,9 +79,9 @@ def record_version(ledger_path, observations, predict, model, data_dir, toleranc
     p = np.array([v for _, v in predicted if v is not None], float)
     beside = Path(ledger_path).parent / "diagnosis.json"
     if sigma is None and beside.is_file():
-        sigma = {json.dumps(k): s for k, s in json.loads(beside.read_text()).get("sigma", [])}
-    if sigma and all(json.dumps(observation_key(o)) in sigma for o in used):
-        s = np.array([sigma[json.dumps(observation_key(o))] for o in used], float)
+        sigma = {tuple(k): s for k, s in json.loads(beside.read_text()).get("sigma", [])}
+    if sigma and all(observation_key(o) in sigma for o in used):
+        s = np.array([sigma[observation_key(o)] for o in used], float)
         rule = "measurement and packing scatter (the diagnosis's base ensemble)"
     else:
         s, rule = diagnosis.measurement_sigma(used, tolerance), "measurement only"
