@@ -7,7 +7,7 @@ packing scatter) times (1 + response), the response linear in each effect's stre
 diagnosis never uses (its base packings 1-4, probes on 1-3), with 2 % noise. Hidden: alpha at 1.6 (inside its
 range [0, 10]), and a null dataset; and beta at 4 on seed 12, beyond the old default bracket (1 and 2) but inside
 its range. Success: top-1 right and the hidden strength inside the fit's 68 % interval (stricter than issue 14's
-95 %; beta: 95 %); the null set: no claim.
+95 %; beta: 68 %, an xfail, and 95 %); the null set: no claim.
 """
 import csv
 import math
@@ -99,13 +99,27 @@ def test_every_ledger_row_has_one_uncertainty_rule(diagnosed):
     assert float(rows[1]["chi2"]) < float(rows[0]["chi2"])
 
 
-def test_a_strength_beyond_the_default_bracket_is_found(tmp_path):
-    """beta hidden at 4, beyond the old probes (the default 1 and twice it; measured before the probes spanned the
-    range: fitted at 2.0, the last probe): the probes now cover [0, 10]."""
+def _beta_at_4(tmp_path):
     hidden = write_dataset(tmp_path / "beta", {"beta": {"k": 4.0}}, seed=12)
     found, = diagnose.diagnose_many([(hidden, tmp_path / "d")], "test", simulator=simulator([]), catalogue=CATALOGUE,
                                     reports=False)
-    low, high = next(c["interval95"] for c in found["candidates"] if c["effects"] == ["beta"])
+    return found, next(c for c in found["candidates"] if c["effects"] == ["beta"])
+
+
+@pytest.mark.xfail(strict=True, reason="measured at a7430bb: beta hidden at 4 is fitted at 3.57, 68 % interval 3.31 to "
+                   "3.83 (95 %: 3.04 to 4.07); before the probes spanned the range it was fitted at 2.0, the last probe")
+def test_a_strength_beyond_the_default_bracket_is_found(tmp_path):
+    """beta hidden at 4, beyond the old probes (the default 1 and twice it): inside its 68 % interval, as this
+    test asked before the probes spanned the range [0, 10]."""
+    found, fit = _beta_at_4(tmp_path)
+    low, high = fit["interval"]
+    assert found["claimed"] == ["beta"] and low <= 4.0 <= high, (found["strengths"], low, high)
+
+
+def test_a_strength_beyond_the_default_bracket_is_inside_its_95_interval(tmp_path):
+    """The same case against issue 14's criterion (the 95 % interval), and the probes past it."""
+    found, fit = _beta_at_4(tmp_path)
+    low, high = fit["interval95"]
     assert found["claimed"] == ["beta"] and low <= 4.0 <= high, (found["strengths"], low, high)
     assert any(x > 4.0 for x in found["probes"]["beta"]) and found["seeds"][0] == 1
 
