@@ -27,7 +27,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import special, stats
+from scipy import stats
 
 QUANTILE_NODES = 48    # nodes of a run's common-mode scale (ν = P − 1: the heavy tail)
 OWN_NODES = 16         # nodes of its own variances' scale (ν_own = (P − 1) × observations: nearly known)
@@ -157,7 +157,7 @@ class Response:
 
     def __call__(self, x):
         """(Δ, variance of Δ) at strength x, inside [low, high]."""
-        k = int(np.clip(np.searchsorted(self._x, x) - 1, 0, len(self._x) - 2))
+        k = min(max(int(np.searchsorted(self._x, x)) - 1, 0), len(self._x) - 2)
         w = (x - self._x[k]) / (self._x[k + 1] - self._x[k])
         return (self._y[k] + w * (self._y[k + 1] - self._y[k]),
                 ((1 - w) * self._s[k] + w * self._s[k + 1]) ** 2)
@@ -208,8 +208,10 @@ class Likelihood:
         denom = 1.0 + c * gMg[None]                                         # (common, own, runs)
         logn = -0.5 * (rMr[None] - c * gMr[None] ** 2 / denom + logM[None] + np.log(denom)
                        + self.sizes * math.log(2 * math.pi))
-        nodes = logn.shape[0] * logn.shape[1]
-        return float(np.sum(-2.0 * (special.logsumexp(logn, axis=(0, 1)) - math.log(nodes))))
+        # log of the mean over the nodes, per run (scipy's logsumexp costs 5x this here, in the fits' inner loop)
+        top = logn.max(axis=(0, 1))
+        log_mean = top + np.log(np.exp(logn - top).mean(axis=(0, 1)))
+        return float(np.sum(-2.0 * log_mean))
 
     def chi2(self, delta, extra=None):
         """rᵀ C⁻¹ r at the estimated scales (τ² = 1)."""
