@@ -1,8 +1,9 @@
-# The tables of docs/performance.md from bench/time_step.py's --json files: per setting the mean and standard
-# deviation over the packings, and Welch's t of each observable against the reference safety at the same core
-# ratio (plain Python 3; runs that blew up are left out, bench/time_step.py printed them).
+# The tables of docs/performance.md and docs/contact-law.md from bench/time_step.py's --json files: per setting
+# the mean and standard deviation over the packings, and Welch's t of each observable against the reference
+# setting (plain Python 3; runs that blew up are left out, bench/time_step.py printed them).
 #
-#   python3 bench/time_step_table.py --reference 0.2 slump.json ext15-*.json
+#   python3 bench/time_step_table.py --reference 0.2 slump.json ext15-*.json            # safety, same core ratio
+#   python3 bench/time_step_table.py --vary core_ratio --reference 10 core-*.json       # core ratio, same safety
 import argparse
 import json
 import math
@@ -10,27 +11,35 @@ import statistics
 
 parser = argparse.ArgumentParser(prog="time_step_table.py")
 parser.add_argument("files", nargs="+")
-parser.add_argument("--reference", type=float, default=0.2, help="the safety the others are compared with")
+parser.add_argument("--vary", choices=("safety", "core_ratio"), default="safety",
+                    help="the setting compared; the other one is held")
+parser.add_argument("--reference", type=float, default=0.2, help="the value of --vary the others are compared with")
 args = parser.parse_args()
 
 rows = [r for f in args.files for r in json.load(open(f)) if "blew_up" not in r]
 skip = {"safety", "core_ratio", "seed", "dt_s", "steps", "wall_s", "particles", "clogged"}
 keys = [k for k in rows[0] if k not in skip]
+held = "core_ratio" if args.vary == "safety" else "safety"
 
 
-def values(core_ratio, safety, key):
-    return [r[key] for r in rows if (r["core_ratio"], r["safety"]) == (core_ratio, safety) and r.get(key) is not None]
+def values(setting, key):
+    return [r[key] for r in rows if (r["core_ratio"], r["safety"]) == setting and r.get(key) is not None]
 
 
 for core_ratio, safety in sorted({(r["core_ratio"], r["safety"]) for r in rows}):
-    n = len(values(core_ratio, safety, "wall_s"))
+    setting = (core_ratio, safety)
+    reference = (core_ratio, args.reference) if args.vary == "safety" else (args.reference, safety)
+    n = len(values(setting, "wall_s"))
     cells = []
     for k in keys:
-        v, ref = values(core_ratio, safety, k), values(core_ratio, args.reference, k)
+        v, ref = values(setting, k), values(reference, k)
         text = f"{k} {statistics.mean(v):.4g} ± {statistics.stdev(v):.2g}" if len(v) > 1 else f"{k} n={len(v)}"
-        if safety != args.reference and len(v) > 1 and len(ref) > 1:
+        if setting != reference and len(v) > 1 and len(ref) > 1:
             se = math.sqrt(statistics.variance(v) / len(v) + statistics.variance(ref) / len(ref))
             text += f" (t {(statistics.mean(v) - statistics.mean(ref)) / se:+.2f})"
         cells.append(text)
-    wall = statistics.mean(values(core_ratio, safety, "wall_s"))
-    print(f"core ratio {core_ratio:g}, safety {safety:g}: {n} packings, wall {wall:.1f} s; " + "; ".join(cells))
+    wall = statistics.mean(values(setting, "wall_s"))
+    steps = statistics.mean(values(setting, "steps"))
+    clogged = sum(1 for r in rows if (r["core_ratio"], r["safety"]) == setting and r.get("clogged"))
+    print(f"core ratio {core_ratio:g}, safety {safety:g}: {n} packings, {steps:.0f} steps, wall {wall:.1f} s, "
+          f"clogged {clogged}/{n}; " + "; ".join(cells))

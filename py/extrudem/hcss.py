@@ -59,7 +59,9 @@ def contact_parameters(rheology, core_radius, shell_thickness, density, coordina
        unloading is ``unloading_ratio`` times steeper (paste is nearly incompressible once yielded);
        the core ``core_ratio`` times stiffer than the elastic shell; shear stiffness
        ``shear_ratio`` times the normal one. These ratios set how rigid the "rigid" parts are;
-       they bound the time step (see :func:`critical_timestep`).
+       they bound the time step (see :func:`critical_timestep`). ``core_ratio`` 10 is our choice (the
+       paper gives no k_n,c): the slump does not move from 3 to 10, but the narrow-nozzle piston force
+       does, by 1.75x from 10 to 40 (docs/contact-law.md, "How rigid is the core").
     Returns a dict of HcssMat keyword arguments (SI units).
     """
     require("core_radius", core_radius, core_radius > 0, "> 0 m")
