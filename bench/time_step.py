@@ -17,7 +17,7 @@ import time
 
 from yade import O
 
-from extrudem import hcss
+from extrudem import hcss, scenario_io
 from extrudem.experiments import extrusion, slump
 
 parser = argparse.ArgumentParser(prog="time_step.py")
@@ -44,10 +44,11 @@ def one_run(safety, core_ratio, seed):
     t0 = time.time()
     try:
         if args.scenario == "slump":
-            handle = slump.build(O, args.mix, args.preset, seed=seed, comp_factor=args.comp_factor)
+            handle = scenario_io.in_body_order(O, slump.build(O, args.mix, args.preset, seed=seed, comp_factor=args.comp_factor))
             result = slump.run(O, handle)
         else:
-            handle = extrusion.build(O, args.mix, args.nozzle, args.preset, seed=seed, comp_factor=args.comp_factor)
+            handle = scenario_io.in_body_order(O, extrusion.build(O, args.mix, args.nozzle, args.preset, seed=seed,
+                                                                    comp_factor=args.comp_factor))
             result = extrusion.run(O, handle)
             result["final_force_N"] = result["piston_force_N"][-1]
             result["extruded_g"] = 1e3 * result["extruded_mass_kg"][-1]

@@ -114,6 +114,22 @@ def void_fraction(region, centres, radii, samples=200000, seed=1, margin=0.0):
     return 1.0 - covered.mean()
 
 
+def morton_order(points, bits=10):
+    """Indices that put ``points`` (n, 3) along a Z-order (Morton) curve, ``bits`` per axis: points close in
+    space get close places in the order. Bodies appended in this order are neighbours in YADE's body
+    container, and the interaction loop reads nearby memory for a contact's two bodies (docs/performance.md)."""
+    p = np.asarray(points, float).reshape(-1, 3)
+    if len(p) < 2:
+        return np.arange(len(p))
+    span = max(float(np.ptp(p, axis=0).max()), 1e-300)
+    cells = ((p - p.min(axis=0)) / span * (2 ** bits - 1)).astype(np.uint64)
+    key = np.zeros(len(p), np.uint64)
+    for bit in range(bits):
+        for axis in range(3):
+            key |= ((cells[:, axis] >> np.uint64(bit)) & np.uint64(1)) << np.uint64(3 * bit + axis)
+    return np.argsort(key, kind="stable")
+
+
 def _horizontal_extent(region):
     parts = getattr(region, "parts", (region,))
     return max(max(p.r_bottom, p.r_top) for p in parts)

@@ -81,14 +81,27 @@ def packing_key(script, args):
     return f"{script}-{hashlib.sha256(text.encode()).hexdigest()[:16]}"
 
 
+def in_body_order(omega, handle):
+    """The scene saved and loaded again in memory with its interactions sorted by their bodies' ids (YADE's
+    ``serializeSorted``): the loaded scene holds interactions, geometries and physics in the bodies' order,
+    which packing.morton_order made spatial. What the packing cache does on its way; returns the handle."""
+    omega.interactions.serializeSorted = True
+    omega.saveTmp("packed")
+    omega.loadTmp("packed")
+    handle.concrete.material = omega.materials[handle.concrete.material.id]
+    return handle
+
+
 def packed(omega, script, args, build):
     """The scene and handle ``build()`` makes, taken from the packing cache ``args.packings`` when it holds
     them (YADE's O.save / O.load, the handle pickled beside). Runs that differ only in their effects then
     start from one packing and skip the settling. One process builds a key while the others wait on its lock
     file; every run, the first included, continues from the file, so all start identically; files are
-    written atomically (a crash leaves none half-written)."""
+    written atomically (a crash leaves none half-written). The interactions are saved sorted by their bodies'
+    ids, so that the loaded scene holds them (and their geometry and physics) in the bodies' (Morton) order; without
+    a cache the scene goes through the same save and load in memory, so a run is the same with or without it."""
     if not args.packings:
-        return build()
+        return in_body_order(omega, build())
     folder = Path(args.packings)
     folder.mkdir(parents=True, exist_ok=True)
     stem = folder / packing_key(script, args)
@@ -97,6 +110,7 @@ def packed(omega, script, args, build):
         fcntl.flock(lock, fcntl.LOCK_EX)
         if not (scene.is_file() and meta.is_file()):
             handle = build()
+            omega.interactions.serializeSorted = True
             tmp = f"{stem.with_name('.' + stem.name)}.{os.getpid()}.yade.gz"
             omega.save(tmp)
             with open(tmp, "rb") as f:

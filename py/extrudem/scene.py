@@ -157,8 +157,12 @@ def settle(omega, watchdog, tolerance, max_time, chunk=CHECK_STEPS):
 
 
 def add_particles(omega, material, centres, radii):
+    """Append the spheres in Morton order of their centres (packing.morton_order), not in the order RSA placed
+    them (largest first, anywhere): neighbours then sit next to each other in memory, which made YADE's
+    interaction loop 1.36x cheaper on the `paper` extrusion's packing (docs/performance.md). Returns the ids."""
     from yade import utils
-    return omega.bodies.append([utils.sphere(tuple(c), float(r), material=material) for c, r in zip(centres, radii)])
+    order = packing.morton_order(centres)
+    return omega.bodies.append([utils.sphere(tuple(centres[k]), float(radii[k]), material=material) for k in order])
 
 
 def fill(omega, concrete, region, watchdog, tolerance, max_time_per_round, extension=3.0, max_rounds=8, seed=1):
