@@ -19,9 +19,9 @@ def runs():
     return out
 
 
-@pytest.mark.xfail(reason="measured at 5165084 (fresh clone, 2026-12-15; time step safety 0.4, verletDist -0.1, "
-                          "seed 1, F_max,comp factor 1): the second half's mean force 5.32 N at 15 mm against "
-                          "3.64 N at 35 mm, 1.46 x, not the 1.5 x asked; it was above before on seed 1's old specimen")
+@pytest.mark.xfail(reason="measured at 1bbc850 (fresh clone, 2026-12-15; bodies in Morton order, seed 1, F_max,comp "
+                          "factor 1): the second half's mean force 5.31 N at 15 mm against 3.63 N at 35 mm, 1.46 x, not "
+                          "the 1.5 x asked (5.32 / 3.64 N at 5165084); it was above before on seed 1's old specimen")
 def test_force_rises_as_the_outlet_narrows(runs):
     narrow, wide = runs[15][0], runs[35][0]
     assert narrow["ratio_a"] == pytest.approx(15 / 4.75)

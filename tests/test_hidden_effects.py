@@ -58,16 +58,14 @@ def test_the_dataset_does_not_reveal_the_hidden_effect(campaign):
     assert c["key"]["seed"] == 101 and 101 not in campaign["wall-slip"]["diagnosis"]["seeds"]
 
 
-# Measured from a fresh clone (2026-12-15, commit 426f2fb; 8 base packings, the rule's cap here; the refinement
-# bracketing the fit); the first run (a77cc6b, refinement snapped onto an existing probe) gave thixotropy 5.86,
-# 95 % interval 5.26-9.62:
+# Measured from a fresh clone (2026-12-15, commit 1bbc850, bodies in Morton order; 8 base packings, the rule's cap
+# here). At 426f2fb (the old memory order) thixotropy failed too: fitted at 5.84, 95 % interval 5.11-7.57, chi2 503.8 ->
+# 6.2; at 1bbc850 it passes by a hair (5.90, 95 % 4.97-8.74, chi2 447.7 -> 8.9): the verdict on a case this close
+# moves with the packings' last bits, and the intervals' coverage on YADE is still issue 14's open point.
 FAILS = {
-    "herschel-bulkley": "no claim: the best, rolling-resistance, lowers the deviance by 0.4 (chi2 15.9 -> 15.1 for "
-                        "N = 16, p = 0.51); herschel-bulkley fitted at 0.036, 95 % interval -0.273 to 0.779 (p = 0.93): "
-                        "shear thinning at n - 1 = -0.4 barely moves the `test` observables",
-    "thixotropy": "claimed, fitted at 5.84 with 95 % interval 5.11 to 7.57, which misses 5.0 (chi2 503.8 -> 6.2 for "
-                  "N = 16): the response is strongly non-linear below the first probe (6.26 Pa/s) and its "
-                  "interpolation error is not in the signature's variance",
+    "herschel-bulkley": "no claim: the best, herschel-bulkley itself, lowers the deviance by 0.7 (chi2 11.8 -> 11.1 for "
+                        "N = 16, p = 0.40); fitted at -0.193, 95 % interval -0.658 to 0.295: shear thinning at "
+                        "n - 1 = -0.4 barely moves the `test` observables (at 426f2fb: best rolling-resistance, p = 0.51)",
 }
 
 
