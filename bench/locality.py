@@ -16,7 +16,7 @@ from yade import O, utils
 import yade
 import yade.timing
 
-from extrudem import hcss
+from extrudem import hcss, packing
 
 parser = argparse.ArgumentParser(prog="locality.py")
 parser.add_argument("packing")
@@ -32,17 +32,6 @@ rows = [(tuple(b.state.pos), b.shape.radius, b.material.label) for b in spheres]
 print(f"{len(spheres)} particles, {len(others)} walls and facets")
 
 
-def morton_order(points):
-    """Indices of ``points`` along a Z-order curve (10 bits per axis)."""
-    p = np.asarray(points, float)
-    cells = ((p - p.min(0)) / max(np.ptp(p, axis=0).max(), 1e-12) * 1023).astype(np.uint64)
-    key = np.zeros(len(p), np.uint64)
-    for bit in range(10):
-        for axis in range(3):
-            key |= ((cells[:, axis] >> np.uint64(bit)) & np.uint64(1)) << np.uint64(3 * bit + axis)
-    return np.argsort(key, kind="stable")
-
-
 def rebuild(order):
     """The packing again, its particles erased and appended anew in ``order`` (walls and facets kept)."""
     O.load(args.packing)
@@ -55,7 +44,7 @@ def rebuild(order):
 
 
 results = {}
-for name, order in (("packing order", np.arange(len(rows))), ("Morton order", morton_order([r[0] for r in rows]))):
+for name, order in (("packing order", np.arange(len(rows))), ("Morton order", packing.morton_order([r[0] for r in rows]))):
     rebuild(order)
     for _ in range(args.warm):
         O.step()

@@ -19,7 +19,6 @@ args = parser.parse_args()
 rows = [r for f in args.files for r in json.load(open(f)) if "blew_up" not in r]
 skip = {"safety", "core_ratio", "seed", "dt_s", "steps", "wall_s", "particles", "clogged"}
 keys = [k for k in rows[0] if k not in skip]
-held = "core_ratio" if args.vary == "safety" else "safety"
 
 
 def values(setting, key):
