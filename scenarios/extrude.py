@@ -4,33 +4,39 @@
 #   bin/yade-extrudem-batch nozzles.table scenarios/extrude.py   (columns: mix nozzle preset seed out vtk
 #   piston_speed conveyor_speed data comp_factor effects packings; strings quoted: 'M1')
 #
-# --data, --comp-factor, --effects, --packings: as in slump.py.
+# --data, --comp-factor, --effects, --packings, --checkpoint-every: as in slump.py.
 # Writes OUT/extrusion.json (clogging verdict and its numbers, run data) and OUT/force.csv
 # (time [s], piston force [N], extruded mass [kg], every 0.1 s).
 import sys
 
 from yade import O
 
-from extrudem import presets, results, scenario_io
+from extrudem import checkpoint, presets, results, scenario_io
 from extrudem.experiments import extrusion
 
 args = scenario_io.arguments("extrude.py", dict(mix="M1", nozzle=20, preset="test", seed=1, out="results/extrude", vtk=0,
                                                 piston_speed=presets.PISTON_SPEED,
-                                                conveyor_speed=presets.CONVEYOR_SPEED), sys.argv[1:])
+                                                conveyor_speed=presets.CONVEYOR_SPEED, checkpoint_every=-1.0), sys.argv[1:])
 if scenario_io.finished(args.out, "extrusion.json"):
     print(f"extrude: {args.out}/extrusion.json exists; nothing to do")
     sys.exit(0)
-handle = scenario_io.packed(O, "extrude", args, lambda: extrusion.build(
-    O, args.mix, args.nozzle, args.preset, piston_speed=args.piston_speed, conveyor_speed=args.conveyor_speed,
-    seed=args.seed, data_dir=args.data_dir, comp_factor=args.comp_factor))
-if args.vtk:
-    scenario_io.add_vtk(O, args.out, "extrude")
-result = extrusion.run(O, handle, effects=args.effect_spec)
+saves = checkpoint.Checkpoint(args.out, checkpoint.interval(args.checkpoint_every,
+                                                           extrusion.PRESETS[presets.check(args.preset)]["checkpoint_every"]),
+                              scenario_io.job_identity(args))
+handle = saves.resume(O)
+if handle is None:
+    handle = scenario_io.packed(O, "extrude", args, lambda: extrusion.build(
+        O, args.mix, args.nozzle, args.preset, piston_speed=args.piston_speed, conveyor_speed=args.conveyor_speed,
+        seed=args.seed, data_dir=args.data_dir, comp_factor=args.comp_factor))
+    if args.vtk:
+        scenario_io.add_vtk(O, args.out, "extrude")
+result = extrusion.run(O, handle, effects=args.effect_spec, checkpoint=saves)
 result.update(mix=args.mix, nozzle_mm=args.nozzle, preset=args.preset, seed=args.seed, comp_factor=args.comp_factor,
               max_comp_force_N=handle.concrete.material.maxCompForce, effects=args.effects, units="SI (m, kg, s, N)")
 scenario_io.write_csv(f"{args.out}/force.csv", ["time_s", "piston_force_N", "extruded_mass_kg"],
                       zip(result["time_s"], result["piston_force_N"], result["extruded_mass_kg"]))
 results.write_json(f"{args.out}/extrusion.json", result)
+saves.clear()
 print(f"extrude {args.mix} D{args.nozzle} ({args.preset}): final piston force {result['piston_force_N'][-1]:.2f} N, "
       f"extruded {1e3 * result['extruded_mass_kg'][-1]:.1f} g, clogged={result['clogged']}, "
       f"{result['wall_time_s']:.0f} s; wrote {args.out}/extrusion.json")

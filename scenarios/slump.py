@@ -6,29 +6,38 @@
 #
 # --data DIR: a dataset's mixes (default: the paper's); --comp-factor: F_max,comp as a multiple of the
 # von Mises starting value (the calibration's result); --effects "wall-slip=20,...": effects on;
-# --packings DIR: reuse the packing made with the same arguments (effects aside) from DIR, or save it there.
+# --packings DIR: reuse the packing made with the same arguments (effects aside) from DIR, or save it there;
+# --checkpoint-every S: save the run every S simulated seconds into OUT, and a rerun resumes from the last save
+# (-1: the preset's, 0.5 s at `paper`, none at `test` and `quick`; 0: none; extrudem.checkpoint).
 # Writes OUT/slump.json (slump, slump flow [m], mass, porosity, run data) and
 # OUT/contact_forces.csv (height [m], normal force [N] of every contact before the lift).
 import sys
 
 from yade import O
 
-from extrudem import results, scenario_io
+from extrudem import checkpoint, results, scenario_io
 from extrudem.experiments import slump
 
-args = scenario_io.arguments("slump.py", dict(mix="M1", preset="test", seed=1, out="results/slump", vtk=0), sys.argv[1:])
+args = scenario_io.arguments("slump.py", dict(mix="M1", preset="test", seed=1, out="results/slump", vtk=0,
+                                                            checkpoint_every=-1.0), sys.argv[1:])
 if scenario_io.finished(args.out, "slump.json"):
     print(f"slump: {args.out}/slump.json exists; nothing to do")
     sys.exit(0)
-handle = scenario_io.packed(O, "slump", args, lambda: slump.build(O, args.mix, args.preset, seed=args.seed,
-                                                                 data_dir=args.data_dir, comp_factor=args.comp_factor))
-if args.vtk:
-    scenario_io.add_vtk(O, args.out, "slump")
-result = slump.run(O, handle, effects=args.effect_spec)
+saves = checkpoint.Checkpoint(args.out, checkpoint.interval(args.checkpoint_every,
+                                                           slump.preset(args.preset)["checkpoint_every"]),
+                              scenario_io.job_identity(args))
+handle = saves.resume(O)
+if handle is None:
+    handle = scenario_io.packed(O, "slump", args, lambda: slump.build(O, args.mix, args.preset, seed=args.seed,
+                                                                     data_dir=args.data_dir, comp_factor=args.comp_factor))
+    if args.vtk:
+        scenario_io.add_vtk(O, args.out, "slump")
+result = slump.run(O, handle, effects=args.effect_spec, checkpoint=saves)
 result.update(mix=args.mix, preset=args.preset, seed=args.seed, comp_factor=args.comp_factor,
               max_comp_force_N=handle.concrete.material.maxCompForce, effects=args.effects, units="SI (m, kg, s, N)")
 scenario_io.write_csv(f"{args.out}/contact_forces.csv", ["height_m", "normal_force_N"], handle.forces_before_lift)
 results.write_json(f"{args.out}/slump.json", result)
+saves.clear()
 print(f"slump {args.mix} ({args.preset}): slump {1e3 * result['slump_m']:.0f} mm, "
       f"slump flow {1e3 * result['slump_flow_m']:.0f} mm, {result['particles']} particles, "
       f"{result['wall_time_s']:.0f} s; wrote {args.out}/slump.json")

@@ -13,7 +13,7 @@ from .results import write_atomic
 # dataset folder ('' = bundled), F_max,comp factor, effects, packing cache folder ('' = none)
 COMMON = dict(data="", comp_factor=1.0, effects="", packings="")
 # arguments that do not change a packing (the dataset enters through its model inputs' digest)
-NOT_PACKING = ("out", "vtk", "effects", "effect_spec", "packings", "data", "data_dir")
+NOT_PACKING = ("out", "vtk", "effects", "effect_spec", "packings", "data", "data_dir", "checkpoint_every")
 
 
 def arguments(prog, defaults, argv):
@@ -81,6 +81,11 @@ def packing_key(script, args):
     return f"{script}-{hashlib.sha256(text.encode()).hexdigest()[:16]}"
 
 
+def job_identity(args):
+    """A run's arguments as text, its result folder and checkpoint interval aside: what a checkpoint belongs to."""
+    return repr(sorted((k, v) for k, v in vars(args).items() if k not in ("out", "checkpoint_every", "effect_spec")))
+
+
 def in_body_order(omega, handle):
     """The scene saved and loaded again in memory with its interactions sorted by their bodies' ids (YADE's
     ``serializeSorted``): the loaded scene holds interactions, geometries and physics in the bodies' order,
@@ -88,6 +93,11 @@ def in_body_order(omega, handle):
     omega.interactions.serializeSorted = True
     omega.saveTmp("packed")
     omega.loadTmp("packed")
+    return reattach(omega, handle)
+
+
+def reattach(omega, handle):
+    """Point the handle's material at the loaded scene's own (a loaded scene holds new objects); returns it."""
     handle.concrete.material = omega.materials[handle.concrete.material.id]
     return handle
 
@@ -121,6 +131,4 @@ def packed(omega, script, args, build):
         else:
             print(f"packing: loaded {scene}")
     omega.load(str(scene))
-    handle = pickle.loads(meta.read_bytes())
-    handle.concrete.material = omega.materials[handle.concrete.material.id]
-    return handle
+    return reattach(omega, pickle.loads(meta.read_bytes()))

@@ -144,16 +144,20 @@ def advance(omega, steps):
         omega.step()
 
 
-def settle(omega, watchdog, tolerance, max_time, chunk=CHECK_STEPS):
-    """Run until YADE's mean unbalanced-force ratio is below ``tolerance`` or ``max_time`` [s] passed."""
+def settle(omega, watchdog, tolerance, max_time, chunk=CHECK_STEPS, until=None, after_chunk=None):
+    """Run until YADE's mean unbalanced-force ratio is below ``tolerance`` or ``max_time`` [s] passed (or the
+    simulated time ``until`` [s], when given: a resumed run's end); ``after_chunk()`` is called after every
+    chunk that does not end the settling (a checkpoint)."""
     from yade import utils
-    t_end = omega.time + max_time
+    t_end = omega.time + max_time if until is None else until
     while True:
         advance(omega, chunk)
         watchdog.check(omega)
         unbalanced = utils.unbalancedForce()
         if unbalanced < tolerance or omega.time >= t_end:
             return unbalanced
+        if after_chunk:
+            after_chunk()
 
 
 def add_particles(omega, material, centres, radii):

@@ -14,7 +14,6 @@ run the outflow is below ``flow_fraction`` of the flow the piston displaces (bul
 area x piston speed) while the piston force grows.
 """
 import math
-import time
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -41,9 +40,12 @@ SAMPLE_PERIOD = 0.1       # [s], the load cell's interval
 LOAD_CELL_READS = 10      # readings averaged into one sample
 
 PRESETS = {
-    "test": dict(scale=1.0, d_cut_mm=2.36, barrel_height=0.030, duration=1.2, tolerance=2e-2, fill_time=0.5),
-    "quick": dict(scale=1.0, d_cut_mm=2.36, barrel_height=0.060, duration=2.0, tolerance=5e-3, fill_time=1.0),
-    "paper": dict(scale=1.0, d_cut_mm=2.36, barrel_height=0.300, duration=15.0, tolerance=1e-5, fill_time=5.0),
+    "test": dict(scale=1.0, d_cut_mm=2.36, barrel_height=0.030, duration=1.2, tolerance=2e-2, fill_time=0.5,
+                 checkpoint_every=0.0),
+    "quick": dict(scale=1.0, d_cut_mm=2.36, barrel_height=0.060, duration=2.0, tolerance=5e-3, fill_time=1.0,
+                  checkpoint_every=0.0),
+    "paper": dict(scale=1.0, d_cut_mm=2.36, barrel_height=0.300, duration=15.0, tolerance=1e-5, fill_time=5.0,
+                  checkpoint_every=0.5),
 }
 
 
@@ -58,6 +60,7 @@ class Extrusion:
     outlet_diameter: float
     settings: dict
     samples: list = field(default_factory=list)
+    progress: dict = None  # the run's loop state while it runs (extrudem.checkpoint)
 
 
 def build(omega, mix_name="M1", nozzle_mm=20, preset_name="test", piston_speed=PISTON_SPEED,
@@ -98,32 +101,37 @@ def build(omega, mix_name="M1", nozzle_mm=20, preset_name="test", piston_speed=P
     return Extrusion(concrete, list(nozzle_ids), bottom, piston, conveyor, region, d, settings)
 
 
-def run(omega, handle, watchdog=None, effects=None):
+def run(omega, handle, watchdog=None, effects=None, checkpoint=None):
     """Remove the bottom plane, drive the piston and the conveyor, sample every 0.1 s; ``effects``:
-    an effects specification (extrudem.effects) switched on for the run, after the packing."""
+    an effects specification (extrudem.effects) switched on for the run, after the packing; ``checkpoint``:
+    an extrudem.checkpoint.Checkpoint (default: none), the run resumed from it if it has one."""
+    from .. import checkpoint as checkpoints
     from .. import effects as catalogue
     watchdog = watchdog or scene.Watchdog("extrusion")
-    catalogue.install(omega, effects or {})
+    checkpoint = checkpoint or checkpoints.Checkpoint("", 0)
     s, c = handle.settings, handle.concrete
-    omega.bodies.erase(handle.bottom_id)
-    piston, conveyor = omega.bodies[handle.piston_id], omega.bodies[handle.conveyor_id]
-    piston.state.vel = (0, 0, -s["piston_speed"])
-    conveyor.state.vel = (s["conveyor_speed"], 0, 0)
-    t0, wall0 = omega.time, time.time()
+    if checkpoint.begin(omega, handle, inertial=0.0):
+        catalogue.install(omega, effects or {})
+        omega.bodies.erase(handle.bottom_id)
+        omega.bodies[handle.piston_id].state.vel = (0, 0, -s["piston_speed"])
+        omega.bodies[handle.conveyor_id].state.vel = (s["conveyor_speed"], 0, 0)
+        handle.samples = []
+    p = handle.progress
+    t0 = p["t_begin"]
     steps_per_read = max(1, int(round(SAMPLE_PERIOD / LOAD_CELL_READS / omega.dt)))
-    handle.samples = []
-    inertial = 0.0
     while omega.time - t0 < s["duration"] - 1e-12:
         reads = []
         for _ in range(LOAD_CELL_READS):
             scene.advance(omega, steps_per_read)
             reads.append(omega.forces.f(handle.piston_id)[2])
-        inertial = max(inertial, scene.inertial_number(omega, c.ids, handle.region.z_top))
+        p["inertial"] = max(p["inertial"], scene.inertial_number(omega, c.ids, handle.region.z_top))
         watchdog.check(omega, f"(piston force {omega.forces.f(handle.piston_id)[2]:.3g} N)")
         pos = np.array([omega.bodies[i].state.pos for i in c.ids])
         mass = np.array([omega.bodies[i].state.mass for i in c.ids])
         handle.samples.append((omega.time - t0, float(np.mean(reads)),
                                float(mass[pos[:, 2] < 0].sum())))
+        checkpoint.keep(omega, handle)
+    inertial = p["inertial"]
     t, force, extruded = map(np.array, zip(*handle.samples))
     verdict = clogging(t, force, extruded, c.mix.density, s["piston_speed"])
     filament = filament_geometry(omega, c.ids)
@@ -135,7 +143,7 @@ def run(omega, handle, watchdog=None, effects=None):
         "particles": len(c.ids), "porosity": c.porosity, "pfc_porosity": c.pfc_porosity,
         "porosity_reached": c.porosity_reached, "fill_height_m": c.fill_height, "shell_thickness_m": c.sizes.shell_thickness,
         "max_inertial_number": inertial, "density_scaling": 1.0,
-        "time_step_s": omega.dt, "wall_time_s": time.time() - wall0,
+        "time_step_s": omega.dt, "wall_time_s": checkpoint.wall_time(),
     }
 
 

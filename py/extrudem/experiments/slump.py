@@ -14,7 +14,6 @@
   smoothly where the final one switches between two states.
 """
 import math
-import time
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -35,11 +34,15 @@ LIFT_SPEED = 0.06  # [m/s], paper Sec. 3.3.1
 LIFT_TIME = 5.0    # [s]
 
 # Resolution presets: coarse-graining factor on all sizes, settling tolerance (mean unbalanced-force
-# ratio; paper 1e-5), time caps [s of simulated time].
+# ratio; paper 1e-5), time caps [s of simulated time], checkpoints every [s of simulated time] (extrudem.checkpoint;
+# 0: none).
 PRESETS = {
-    "test": dict(scale=4.0, d_cut_mm=2.36, tolerance=2e-2, fill_time=0.6, flow_time=1.5, lift_time=LIFT_TIME),
-    "quick": dict(scale=3.0, d_cut_mm=2.36, tolerance=5e-3, fill_time=1.0, flow_time=3.0, lift_time=LIFT_TIME),
-    "paper": dict(scale=1.0, d_cut_mm=2.36, tolerance=1e-5, fill_time=5.0, flow_time=10.0, lift_time=LIFT_TIME),
+    "test": dict(scale=4.0, d_cut_mm=2.36, tolerance=2e-2, fill_time=0.6, flow_time=1.5, lift_time=LIFT_TIME,
+                 checkpoint_every=0.0),
+    "quick": dict(scale=3.0, d_cut_mm=2.36, tolerance=5e-3, fill_time=1.0, flow_time=3.0, lift_time=LIFT_TIME,
+                  checkpoint_every=0.0),
+    "paper": dict(scale=1.0, d_cut_mm=2.36, tolerance=1e-5, fill_time=5.0, flow_time=10.0, lift_time=LIFT_TIME,
+                  checkpoint_every=0.5),
 }
 
 
@@ -55,7 +58,7 @@ class Slump:
     base_id: int
     region: packing.Frustum
     settings: dict
-    lift: object = None
+    progress: dict = None  # the test's loop state while it runs (extrudem.checkpoint)
     forces_before_lift: np.ndarray = field(default_factory=lambda: np.empty((0, 2)))
 
 
@@ -100,32 +103,39 @@ def contact_forces_by_height(omega):
     return np.array(rows) if rows else np.empty((0, 2))
 
 
-def run(omega, handle, watchdog=None, effects=None):
+def run(omega, handle, watchdog=None, effects=None, checkpoint=None):
     """Lift the cone, let the concrete flow to rest; ``effects``: an effects specification
-    ({name: {attribute: value}}, extrudem.effects) switched on for the test, after the packing."""
+    ({name: {attribute: value}}, extrudem.effects) switched on for the test, after the packing;
+    ``checkpoint``: an extrudem.checkpoint.Checkpoint (default: none), the run resumed from it if it has one."""
     import yade
 
+    from .. import checkpoint as checkpoints
     from .. import effects as catalogue
     watchdog = watchdog or scene.Watchdog("slump")
-    catalogue.install(omega, effects or {})
+    checkpoint = checkpoint or checkpoints.Checkpoint("", 0)
     c, s = handle.concrete, handle.settings
-    mass0 = c.mass(omega)
-    t0 = time.time()
-    lift = yade.TranslationEngine(ids=handle.cone_ids, translationAxis=(0, 0, 1), velocity=LIFT_SPEED)
-    omega.engines = omega.engines[:-1] + [lift, omega.engines[-1]]
-    t_start = omega.time
-    t_lift_end = t_start + s["lift_time"]
-    inertial = 0.0
-    history = [(0.0, *shape(omega, c))]
-    while omega.time < t_lift_end:
-        scene.advance(omega, 500)
-        watchdog.check(omega, "(lifting the cone)")
-        inertial = max(inertial, scene.inertial_number(omega, c.ids, CONE["height"]))
-        history.append((omega.time - t_start, *shape(omega, c)))
-    lift.dead = True
-    for i in handle.cone_ids:
-        omega.bodies.erase(i)
-    unbalanced = scene.settle(omega, watchdog, s["tolerance"], s["flow_time"])
+    if checkpoint.begin(omega, handle, phase="lift", mass0=c.mass(omega), inertial=0.0, history=[(0.0, *shape(omega, c))]):
+        catalogue.install(omega, effects or {})
+        lift = yade.TranslationEngine(ids=handle.cone_ids, translationAxis=(0, 0, 1), velocity=LIFT_SPEED)
+        omega.engines = omega.engines[:-1] + [lift, omega.engines[-1]]
+    p = handle.progress
+    t_start = p["t_begin"]
+    if p["phase"] == "lift":
+        while omega.time < t_start + s["lift_time"]:
+            scene.advance(omega, 500)
+            watchdog.check(omega, "(lifting the cone)")
+            p["inertial"] = max(p["inertial"], scene.inertial_number(omega, c.ids, CONE["height"]))
+            p["history"].append((omega.time - t_start, *shape(omega, c)))
+            checkpoint.keep(omega, handle)
+        for e in omega.engines:  # the lift: found anew, a checkpoint's scene holds new engine objects
+            if isinstance(e, yade.TranslationEngine) and list(e.ids) == list(handle.cone_ids):
+                e.dead = True
+        for i in handle.cone_ids:
+            omega.bodies.erase(i)
+        p.update(phase="flow", t_flow_end=omega.time + s["flow_time"])
+    unbalanced = scene.settle(omega, watchdog, s["tolerance"], s["flow_time"], until=p["t_flow_end"],
+                              after_chunk=lambda: checkpoint.keep(omega, handle))
+    mass0, inertial, history = p["mass0"], p["inertial"], p["history"]
     slump_m, flow_m, diameters = shape(omega, c)
     return {
         "slump_m": slump_m,
@@ -151,7 +161,7 @@ def run(omega, handle, watchdog=None, effects=None):
         "simulated_time_s": omega.time,
         "steps": omega.iter,
         "time_step_s": omega.dt,
-        "wall_time_s": time.time() - t0,
+        "wall_time_s": checkpoint.wall_time(),
     }
 
 

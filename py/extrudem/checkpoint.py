@@ -1,0 +1,104 @@
+"""A long run resumes where it stopped: the scene and the run's own progress are saved every ``every_s``
+simulated seconds into its result folder, and a rerun of the same job continues from the last save.
+
+YADE's ``O.save`` holds the scene (bodies, interactions with their history, engines, time and step); the run's
+handle (ids, settings, the samples so far, and ``handle.progress``, the loop's state) is pickled beside it. A
+checkpoint is taken at a chunk boundary once the simulated time has passed the next multiple of ``every_s``
+since the test began, and the run always continues from the file it has just written (``O.load``). So a run
+that was killed and resumed is the same, to the bit, as one that ran through: both went through the same saves
+and loads. The interactions are saved sorted by their bodies' ids (YADE's ``serializeSorted``, as the packing
+cache saves them), which renews their memory order as the material flows.
+
+Each experiment's preset table says how often (``checkpoint_every``): off (0) at `test` and `quick`, whose runs
+take seconds to minutes (a rerun redoes such a job), on at `paper`, whose runs take hours. The packing is not
+checkpointed (the packing cache, ``--packings``, keeps a finished one).
+
+Files: ``OUT/checkpoint-<step>.yade`` (the scene, YADE's binary format) and ``OUT/checkpoint.pickle`` (written
+last, atomically, naming the scene file it goes with: a crash while saving leaves the previous checkpoint
+whole). Both are removed once the run's result is written.
+"""
+import math
+import os
+import pickle
+import time
+from pathlib import Path
+
+from .results import write_atomic
+from .scenario_io import reattach
+from .validate import require
+
+STATE = "checkpoint.pickle"
+
+
+def interval(value, preset_value):
+    """The checkpoint interval [s of simulated time]: ``value`` if given (>= 0), else the preset's (-1)."""
+    require("checkpoint_every", value, value == -1 or (math.isfinite(value) and value >= 0),
+            "-1 (the preset's), 0 (off) or a positive number of simulated seconds")
+    return preset_value if value == -1 else float(value)
+
+
+class Checkpoint:
+    """Checkpoints of one run into ``folder`` every ``every_s`` simulated seconds (0: never). ``job``: what the run
+    is (its arguments, as text); a checkpoint of another job in the same folder is refused, not resumed."""
+
+    def __init__(self, folder, every_s, job=""):
+        require("checkpoint_every", every_s, math.isfinite(every_s) and every_s >= 0, ">= 0 s of simulated time (0: off)")
+        self.folder, self.every, self.job = Path(folder), float(every_s), job
+        self.started = time.time()
+
+    def resume(self, omega):
+        """The handle an earlier run of this job saved, its scene loaded into ``omega``; None when none was saved."""
+        state = self.folder / STATE
+        if not state.is_file():
+            return None
+        saved = pickle.loads(state.read_bytes())
+        if saved["job"] != self.job:
+            raise ValueError(f"{state}: a checkpoint of another run ({saved['job']}), not of this one ({self.job}); "
+                             "remove it or choose another --out")
+        omega.load(str(self.folder / saved["scene"]))
+        handle = saved["handle"]
+        reattach(omega, handle)
+        print(f"checkpoint: resumed at t={omega.time:.6g} s, step {omega.iter}, from {self.folder / saved['scene']}",
+              flush=True)
+        return handle
+
+    def begin(self, omega, handle, **progress):
+        """Start the run's progress record (on ``handle.progress``) unless a resumed run has one; True if it started."""
+        if handle.progress is not None:
+            self.started = time.time() - handle.progress["wall_s"]
+            return False
+        handle.progress = dict(progress, t_begin=omega.time, taken=0, wall_s=0.0)
+        self.started = time.time()
+        return True
+
+    def wall_time(self):
+        """Wall seconds of the run so far, the earlier processes' included [s]."""
+        return time.time() - self.started
+
+    def keep(self, omega, handle):
+        """At a chunk boundary: when the next checkpoint time has passed, save the scene and the handle, then
+        continue from the saved file. Returns nothing; the handle stays the same object."""
+        p = handle.progress
+        if self.every <= 0 or omega.time < p["t_begin"] + (p["taken"] + 1) * self.every:
+            return
+        p["taken"] = int((omega.time - p["t_begin"]) // self.every)
+        p["wall_s"] = self.wall_time()
+        self.folder.mkdir(parents=True, exist_ok=True)
+        name = f"checkpoint-{omega.iter}.yade"
+        tmp = self.folder / f".{os.getpid()}-{name}"
+        omega.interactions.serializeSorted = True
+        omega.save(str(tmp))
+        with open(tmp, "rb") as f:
+            os.fsync(f.fileno())
+        os.replace(tmp, self.folder / name)
+        write_atomic(self.folder / STATE, pickle.dumps({"scene": name, "handle": handle, "job": self.job}))
+        for old in self.folder.glob("checkpoint-*.yade"):
+            if old.name != name:
+                old.unlink()
+        omega.load(str(self.folder / name))
+        reattach(omega, handle)
+
+    def clear(self):
+        """Remove the checkpoint files (the run's result is written)."""
+        for f in [self.folder / STATE, *self.folder.glob("checkpoint-*.yade")]:
+            f.unlink(missing_ok=True)
