@@ -24,10 +24,11 @@ saves = checkpoint.Checkpoint(args.out, checkpoint.interval(args.checkpoint_ever
                                                            extrusion.PRESETS[presets.check(args.preset)]["checkpoint_every"]),
                               scenario_io.job_identity(args))
 handle = saves.resume(O)
-if handle is None:
+if handle is None or handle.concrete.packing["stage"] != "done":  # not resumed, or resumed while packing
+    resumed = handle
     handle = scenario_io.packed(O, "extrude", args, lambda: extrusion.build(
         O, args.mix, args.nozzle, args.preset, piston_speed=args.piston_speed, conveyor_speed=args.conveyor_speed,
-        seed=args.seed, data_dir=args.data_dir, comp_factor=args.comp_factor))
+        seed=args.seed, data_dir=args.data_dir, comp_factor=args.comp_factor, checkpoint=saves, resumed=resumed))
     if args.vtk:
         scenario_io.add_vtk(O, args.out, "extrude")
 result = extrusion.run(O, handle, effects=args.effect_spec, checkpoint=saves)

@@ -27,9 +27,11 @@ saves = checkpoint.Checkpoint(args.out, checkpoint.interval(args.checkpoint_ever
                                                            slump.preset(args.preset)["checkpoint_every"]),
                               scenario_io.job_identity(args))
 handle = saves.resume(O)
-if handle is None:
-    handle = scenario_io.packed(O, "slump", args, lambda: slump.build(O, args.mix, args.preset, seed=args.seed,
-                                                                     data_dir=args.data_dir, comp_factor=args.comp_factor))
+if handle is None or handle.concrete.packing["stage"] != "done":  # not resumed, or resumed while packing
+    resumed = handle
+    handle = scenario_io.packed(O, "slump", args, lambda: slump.build(
+        O, args.mix, args.preset, seed=args.seed, data_dir=args.data_dir, comp_factor=args.comp_factor,
+        checkpoint=saves, resumed=resumed))
     if args.vtk:
         scenario_io.add_vtk(O, args.out, "slump")
 result = slump.run(O, handle, effects=args.effect_spec, checkpoint=saves)

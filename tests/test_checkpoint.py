@@ -1,7 +1,8 @@
 """A long run killed mid-way resumes from its last checkpoint on the rerun, and ends where a run that went
 through ends, to the bit (extrudem.checkpoint): both went through the same saves and loads. At `test` a run
-takes seconds, so the checkpoints are asked for (--checkpoint-every) every few tenths of a simulated second:
-the slump's lift and its flow, the extrusion's stroke each hold several."""
+takes seconds, so the checkpoints are asked for (--checkpoint-every) every 0.3 simulated seconds: the packing,
+the slump's lift and flow, the extrusion's stroke each hold several. The run is killed twice: while packing and
+while testing."""
 import json
 import pickle
 import subprocess
@@ -15,31 +16,37 @@ SCENARIOS = {"slump": ("slump.py", "slump.json", ["--mix", "M3"]),
              "extrusion": ("extrude.py", "extrusion.json", ["--mix", "M3", "--nozzle", "35"])}
 
 
-def _command(script, extra, out, packings, every):
-    return runtime.yade_command("-j1", "-n", "-x", runtime.ROOT / "scenarios" / script, "--preset", "test", "--seed", 2,
-                                "--comp-factor", 13.7, "--packings", packings, "--checkpoint-every", every, *extra,
-                                "--out", out)
+def _command(script, extra, out):
+    return [str(a) for a in runtime.yade_command(
+        "-j1", "-n", "-x", runtime.ROOT / "scenarios" / script, "--preset", "test", "--seed", 2, "--comp-factor", 13.7,
+        "--checkpoint-every", 0.3, *extra, "--out", out)]
+
+
+def _kill_after(command, log, stage):
+    """Start ``command``; kill it once it has saved a checkpoint while in ``stage`` (packing or run)."""
+    log.parent.mkdir(parents=True, exist_ok=True)
+    with open(log, "w") as f:
+        job = subprocess.Popen(command, stdout=f, stderr=subprocess.STDOUT)
+    deadline = time.time() + 120
+    while f"({stage}) to " not in log.read_text():
+        assert job.poll() is None and time.time() < deadline, f"no checkpoint while in {stage}:\n{log.read_text()}"
+        time.sleep(0.02)
+    job.kill()
+    job.wait()
+    return log.read_text()
 
 
 @pytest.mark.parametrize("name", sorted(SCENARIOS))
-def test_a_run_killed_after_a_checkpoint_resumes_and_ends_as_the_run_that_went_through(tmp_path, name):
+def test_a_run_killed_while_packing_and_while_testing_resumes_and_ends_as_the_run_that_went_through(tmp_path, name):
     script, result, extra = SCENARIOS[name]
-    packings = tmp_path / "packings"
     through, broken = tmp_path / "through", tmp_path / "broken"
-    subprocess.run([str(a) for a in _command(script, extra, through, packings, 0.3)], check=True,
-                   stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT)
-    first = subprocess.Popen([str(a) for a in _command(script, extra, broken, packings, 0.3)],
-                             stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT)
-    deadline = time.time() + 120
-    while not (broken / checkpoint.STATE).is_file():
-        assert first.poll() is None and time.time() < deadline, "no checkpoint was written"
-        time.sleep(0.02)
-    first.kill()
-    first.wait()
+    subprocess.run(_command(script, extra, through), check=True, stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT)
+    _kill_after(_command(script, extra, broken), tmp_path / "log1.txt", "packing")
+    second = _kill_after(_command(script, extra, broken), tmp_path / "log2.txt", "run")
+    assert "checkpoint: resumed at t=" in second
     assert not (broken / result).exists()
-    rerun = subprocess.run([str(a) for a in _command(script, extra, broken, packings, 0.3)], check=True,
-                           capture_output=True, text=True)
-    assert "checkpoint: resumed at t=" in rerun.stdout + rerun.stderr
+    last = subprocess.run(_command(script, extra, broken), check=True, capture_output=True, text=True)
+    assert "checkpoint: resumed at t=" in last.stdout + last.stderr
     a, b = (json.loads((folder / result).read_text()) for folder in (through, broken))
     a.pop("wall_time_s"), b.pop("wall_time_s")
     assert a == b

@@ -75,10 +75,12 @@ class Checkpoint:
         """Wall seconds of the run so far, the earlier processes' included [s]."""
         return time.time() - self.started
 
-    def keep(self, omega, handle):
+    def keep(self, omega, handle, progress=None):
         """At a chunk boundary: when the next checkpoint time has passed, save the scene and the handle, then
-        continue from the saved file. Returns nothing; the handle stays the same object."""
-        p = handle.progress
+        continue from the saved file. ``progress``: the record whose ``t_begin`` and ``taken`` keep the schedule
+        (default ``handle.progress``, the run's; the packing's is ``handle.concrete.packing``). The handle stays
+        the same object."""
+        p = handle.progress if progress is None else progress
         if self.every <= 0 or omega.time < p["t_begin"] + (p["taken"] + 1) * self.every:
             return
         p["taken"] = int((omega.time - p["t_begin"]) // self.every)
@@ -97,6 +99,8 @@ class Checkpoint:
                 old.unlink()
         omega.load(str(self.folder / name))
         reattach(omega, handle)
+        stage = "run" if p is handle.progress else "packing"
+        print(f"checkpoint: saved at t={omega.time:.6g} s, step {omega.iter} ({stage}) to {self.folder / name}", flush=True)
 
     def clear(self):
         """Remove the checkpoint files (the run's result is written)."""

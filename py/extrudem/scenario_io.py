@@ -12,8 +12,9 @@ from .results import write_atomic
 
 # dataset folder ('' = bundled), F_max,comp factor, effects, packing cache folder ('' = none)
 COMMON = dict(data="", comp_factor=1.0, effects="", packings="")
-# arguments that do not change a packing (the dataset enters through its model inputs' digest)
-NOT_PACKING = ("out", "vtk", "effects", "effect_spec", "packings", "data", "data_dir", "checkpoint_every")
+# arguments that do not change a packing (the dataset enters through its model inputs' digest; the checkpoint
+# interval does: a checkpoint's reload reorders the interactions, so a packing saved as it went differs in its bits)
+NOT_PACKING = ("out", "vtk", "effects", "effect_spec", "packings", "data", "data_dir")
 
 
 def arguments(prog, defaults, argv):

@@ -23,6 +23,7 @@ class Concrete:
     added: int = 0                       # particles inserted to bring pfc_porosity to the target
     fill_height: float = float("nan")    # top of the settled material [m] (highest z + r)
     porosity_reached: bool = False       # |pfc_porosity - target| <= POROSITY_TOLERANCE
+    packing: dict = None                 # where fill() is while it runs (resumable; extrudem.checkpoint)
 
     def mass(self, omega):
         return sum(omega.bodies[i].state.mass for i in self.ids if omega.bodies[i] is not None)
@@ -125,13 +126,17 @@ def wall_material(omega):
     return mat
 
 
-def pack(omega, concrete, region, watchdog, settings, seed=1, extension=3.0):
+def pack(omega, concrete, region, watchdog, settings, seed=1, extension=3.0, keep=None):
     """YADE's engines with our law, then fill() with Cundall's numerical damping 0.3 (a packing step,
     not the test itself), the time step from the stiffest contact (cores) on the lightest particle;
-    damping off again at the end. ``settings``: the preset's tolerance and fill_time."""
-    omega.engines, _ = hcss.engines(damping=0.3)
-    omega.dt = hcss.critical_timestep(concrete.material, float(min(concrete.sizes.diameters)) / 2)
-    fill(omega, concrete, region, watchdog, settings["tolerance"], settings["fill_time"], extension=extension, seed=seed)
+    damping off again at the end. ``settings``: the preset's tolerance and fill_time. ``keep()``: called
+    between chunks of steps (a checkpoint, extrudem.checkpoint); a concrete whose ``packing`` record says the
+    packing is under way (a resumed checkpoint) continues it in the loaded scene."""
+    if concrete.packing is None:
+        omega.engines, _ = hcss.engines(damping=0.3)
+        omega.dt = hcss.critical_timestep(concrete.material, float(min(concrete.sizes.diameters)) / 2)
+    fill(omega, concrete, region, watchdog, settings["tolerance"], settings["fill_time"], extension=extension, seed=seed,
+         keep=keep)
     omega.engines[-1].damping = 0.0
     return concrete
 
@@ -169,7 +174,8 @@ def add_particles(omega, material, centres, radii):
     return omega.bodies.append([utils.sphere(tuple(centres[k]), float(radii[k]), material=material) for k in order])
 
 
-def fill(omega, concrete, region, watchdog, tolerance, max_time_per_round, extension=3.0, max_rounds=8, seed=1):
+def fill(omega, concrete, region, watchdog, tolerance, max_time_per_round, extension=3.0, max_rounds=8, seed=1,
+         keep=None):
     """Fill ``region`` (packing.Frustum/Stack) to its top with the concrete's particles (module doc).
 
     Rounds of RSA in the space above the settled material, drawing sizes from the grading sample,
@@ -177,30 +183,49 @@ def fill(omega, concrete, region, watchdog, tolerance, max_time_per_round, exten
     centres lie above the top are removed. Walls must be in the scene. Sets concrete.ids,
     concrete.porosity (true void fraction in the bulk, one particle diameter away from the
     walls and the top) and concrete.rounds.
+
+    Resumable: where it is (stage, round, the random generators, the end of the settling under way) is
+    ``concrete.packing``, saved with the scene by ``keep()`` between chunks, so a packing resumed from a
+    checkpoint goes on as the one that was saved.
     """
     pool = np.asarray(concrete.sizes.outer_radii, float)
     for r in (pool.min(), pool.max()):
         hcss.check_particle(concrete.material, float(r))
-    rng = np.random.default_rng(seed)
+    if concrete.packing is None:
+        concrete.packing = dict(stage="rounds", round=0, until=None, rng=np.random.default_rng(seed),
+                                t_begin=omega.time, taken=0)
+    p = concrete.packing
     tall = packing.extend_upwards(region, extension)
-    for rounds in range(1, max_rounds + 1):
-        existing = positions_and_radii(omega, concrete.ids)
-        z_min = region.z_bottom if not len(existing[1]) else float(np.max(existing[0][:, 2] + existing[1]))
-        draw = pool[rng.permutation(len(pool))]
-        centres, placed = packing.rsa(tall, draw, z_min=z_min, z_max=tall.z_top, existing=existing, seed=seed + rounds)
-        concrete.ids += add_particles(omega, concrete.material, centres, placed)
-        settle(omega, watchdog, tolerance, max_time_per_round)
+    while p["stage"] == "rounds":
+        if p["until"] is None:  # the next round's RSA
+            p["round"] += 1
+            existing = positions_and_radii(omega, concrete.ids)
+            z_min = region.z_bottom if not len(existing[1]) else float(np.max(existing[0][:, 2] + existing[1]))
+            draw = pool[p["rng"].permutation(len(pool))]
+            centres, placed = packing.rsa(tall, draw, z_min=z_min, z_max=tall.z_top, existing=existing,
+                                          seed=seed + p["round"])
+            concrete.ids += add_particles(omega, concrete.material, centres, placed)
+            p["until"] = omega.time + max_time_per_round
+        settle(omega, watchdog, tolerance, max_time_per_round, until=p["until"], after_chunk=keep)
+        p["until"] = None
         pos, rad = positions_and_radii(omega, concrete.ids)
-        if np.max(pos[:, 2]) >= region.z_top:
-            break
-    concrete.rounds = rounds
-    pos, rad = positions_and_radii(omega, concrete.ids)
-    for i, z in zip(list(concrete.ids), pos[:, 2]):
-        if z > region.z_top:
-            omega.bodies.erase(i)
-    concrete.ids = [i for i, z in zip(concrete.ids, pos[:, 2]) if z <= region.z_top]
-    adjust_porosity(omega, concrete, region, concrete.sizes.porosity, watchdog, tolerance, max_time_per_round, seed=seed)
-    settle(omega, watchdog, tolerance, max_time_per_round)
+        if np.max(pos[:, 2]) >= region.z_top or p["round"] == max_rounds:
+            p["stage"] = "trim"
+    if p["stage"] == "trim":
+        concrete.rounds = p["round"]
+        pos, rad = positions_and_radii(omega, concrete.ids)
+        for i, z in zip(list(concrete.ids), pos[:, 2]):
+            if z > region.z_top:
+                omega.bodies.erase(i)
+        concrete.ids = [i for i, z in zip(concrete.ids, pos[:, 2]) if z <= region.z_top]
+        p.update(stage="adjust", adjust_round=0, rng=np.random.default_rng(seed))
+    if p["stage"] == "adjust":
+        adjust_porosity(omega, concrete, region, concrete.sizes.porosity, watchdog, tolerance, max_time_per_round,
+                        seed=seed, keep=keep)
+        p.update(stage="settle", until=omega.time + max_time_per_round)
+    if p["stage"] == "settle":
+        settle(omega, watchdog, tolerance, max_time_per_round, until=p["until"], after_chunk=keep)
+        p.update(stage="done", until=None)
     pos, rad = positions_and_radii(omega, concrete.ids)
     concrete.fill_height = float(np.max(pos[:, 2] + rad))
     # bulk porosity: away from the walls and the top by one mean particle diameter
@@ -221,7 +246,7 @@ POROSITY_TOLERANCE = 0.005  # |PFC porosity - target| accepted after the adjustm
 
 
 def adjust_porosity(omega, concrete, region, target, watchdog, tolerance, max_time, rounds=10, seed=1,
-                    tolerance_porosity=None):
+                    tolerance_porosity=None, keep=None):
     """The paper's last packing step: PFC's porosity of the full container brought to ``target`` by
     adding or removing particles. PFC's porosity counts the particles' volumes with their overlaps,
     so at the target the particles hold (1 - target) of the container's volume and weigh what the
@@ -233,34 +258,43 @@ def adjust_porosity(omega, concrete, region, target, watchdog, tolerance, max_ti
       ``rounds`` rounds, until within ``tolerance_porosity`` (default POROSITY_TOLERANCE).
     * Too dense (weak shells squeezed by the weight): the surplus is removed, highest first; the
       material's top then lies below the container's (concrete.fill_height says where).
+
+    Resumable as fill() is: its round, generator and the settling under way are in ``concrete.packing``.
     """
     from yade import utils
     tolerance_porosity = POROSITY_TOLERANCE if tolerance_porosity is None else tolerance_porosity
     pool = np.asarray(concrete.sizes.outer_radii, float)
-    rng = np.random.default_rng(seed)
-    for k in range(rounds):
-        pos, rad = positions_and_radii(omega, concrete.ids)
-        volumes = 4 / 3 * math.pi * rad ** 3
-        surplus = float(np.sum(volumes)) - (1.0 - target) * region.volume
-        if surplus >= -tolerance_porosity * region.volume:
-            break
-        draw, need = [], -surplus
-        while need > 0.5 * 4 / 3 * math.pi * pool.min() ** 3:
-            r = float(pool[rng.integers(len(pool))])
-            draw.append(r)
-            need -= 4 / 3 * math.pi * r ** 3
-        if not draw:
-            break
-        centres, placed = packing.rsa(region, draw, existing=(pos, rad), seed=seed + 100 + k,
-                                      overlap=min(1.5 + 0.1 * k, 1.9) * concrete.sizes.shell_thickness,
-                                      skip_jammed=True)
-        if not len(placed):
-            break
-        lid = omega.bodies.append(utils.wall(region.z_top, axis=2, sense=-1, material=omega.materials["walls"]))
-        concrete.ids += add_particles(omega, concrete.material, centres, placed)
-        concrete.added += len(placed)
-        settle(omega, watchdog, tolerance, max_time)
-        omega.bodies.erase(lid)
+    if concrete.packing is None or concrete.packing.get("stage") != "adjust":
+        concrete.packing = dict(concrete.packing or {}, stage="adjust", adjust_round=0, until=None,
+                                rng=np.random.default_rng(seed), t_begin=omega.time, taken=0)
+    p = concrete.packing
+    while p["adjust_round"] < rounds:
+        k = p["adjust_round"]
+        if p["until"] is None:  # the next round's insertion
+            pos, rad = positions_and_radii(omega, concrete.ids)
+            volumes = 4 / 3 * math.pi * rad ** 3
+            surplus = float(np.sum(volumes)) - (1.0 - target) * region.volume
+            if surplus >= -tolerance_porosity * region.volume:
+                break
+            draw, need = [], -surplus
+            while need > 0.5 * 4 / 3 * math.pi * pool.min() ** 3:
+                r = float(pool[p["rng"].integers(len(pool))])
+                draw.append(r)
+                need -= 4 / 3 * math.pi * r ** 3
+            if not draw:
+                break
+            centres, placed = packing.rsa(region, draw, existing=(pos, rad), seed=seed + 100 + k,
+                                          overlap=min(1.5 + 0.1 * k, 1.9) * concrete.sizes.shell_thickness,
+                                          skip_jammed=True)
+            if not len(placed):
+                break
+            p["lid"] = omega.bodies.append(utils.wall(region.z_top, axis=2, sense=-1, material=omega.materials["walls"]))
+            concrete.ids += add_particles(omega, concrete.material, centres, placed)
+            concrete.added += len(placed)
+            p["until"] = omega.time + max_time
+        settle(omega, watchdog, tolerance, max_time, until=p["until"], after_chunk=keep)
+        omega.bodies.erase(p["lid"])
+        p.update(adjust_round=k + 1, until=None)
     pos, rad = positions_and_radii(omega, concrete.ids)
     volumes = 4 / 3 * math.pi * rad ** 3
     surplus = float(np.sum(volumes)) - (1.0 - target) * region.volume

@@ -65,40 +65,46 @@ class Extrusion:
 
 def build(omega, mix_name="M1", nozzle_mm=20, preset_name="test", piston_speed=PISTON_SPEED,
           conveyor_speed=CONVEYOR_SPEED, seed=1, rheology=None, watchdog=None, max_comp_force=None,
-          data_dir=None, comp_factor=1.0):
+          data_dir=None, comp_factor=1.0, checkpoint=None, resumed=None):
     """Barrel, nozzle, bottom plane, conveyor, settled concrete and piston in ``omega``. ``mix_name``:
     a paper mix, a mix of the dataset in ``data_dir``, or a mix.Mix; ``max_comp_force`` [N]: a
     calibrated F_max,comp, or ``comp_factor`` times the von Mises value
-    (scene.concrete_material)."""
+    (scene.concrete_material). ``checkpoint``, ``resumed``: as in slump.build (the packing saved as it goes,
+    and carried on)."""
     from yade import utils
     check_preset(preset_name)
     low, high = (1e3 * d for d in NOZZLE_RANGE)
     require("nozzle_mm", nozzle_mm, low <= nozzle_mm < high, f"in [{low:g}, {high:g}) mm")
     require("piston_speed", piston_speed, 0 < piston_speed <= 0.2, "in (0, 0.2] m/s")
     require("conveyor_speed", conveyor_speed, 0 <= conveyor_speed <= 0.2, "in [0, 0.2] m/s")
-    settings = dict(PRESETS[preset_name], piston_speed=piston_speed, conveyor_speed=conveyor_speed)
-    mix = mixes.get_mix(mix_name, rheology, data_dir)
-    d = nozzle_mm * 1e-3
-    R = BARREL_DIAMETER / 2
-    z_cone = R - d / 2  # 45 degrees
-    nozzle = packing.Frustum(0.0, z_cone, d / 2, R)
-    barrel = packing.Frustum(z_cone, z_cone + settings["barrel_height"], R, R)
-    region = packing.Stack((nozzle, barrel))
-    sizes = mixes.core_sizes(mix, region.volume, settings["d_cut_mm"], scale=settings["scale"], seed=seed)
-    material = scene.concrete_material(mix, sizes, max_comp_force, comp_factor)
-    omega.materials.append(material)
-    wall_mat = scene.wall_material(omega)
-    top = z_cone + 2.5 * settings["barrel_height"] + 0.05  # the walls reach above the RSA cloud
-    nozzle_ids = omega.bodies.append(walls.frustum_facets(0.0, z_cone, d / 2, R, wall_mat)
-                                     + walls.frustum_facets(z_cone, top, R, R, wall_mat))
-    bottom = omega.bodies.append(utils.wall(0.0, axis=2, sense=1, material=wall_mat))
-    conveyor = omega.bodies.append(utils.wall(-CONVEYOR_GAP, axis=2, sense=1, material=wall_mat))
-    concrete = scene.Concrete(mix, sizes, material)
-    scene.pack(omega, concrete, region, watchdog or scene.Watchdog(f"extrusion {mix_name} D{nozzle_mm}"), settings,
-               seed, extension=2.5)
-    pos, rad = scene.positions_and_radii(omega, concrete.ids)
-    piston = omega.bodies.append(utils.wall(float(np.max(pos[:, 2] + rad)), axis=2, sense=-1, material=wall_mat))
-    return Extrusion(concrete, list(nozzle_ids), bottom, piston, conveyor, region, d, settings)
+    watchdog = watchdog or scene.Watchdog(f"extrusion {mix_name} D{nozzle_mm}")
+    handle = resumed
+    if handle is None:
+        settings = dict(PRESETS[preset_name], piston_speed=piston_speed, conveyor_speed=conveyor_speed)
+        mix = mixes.get_mix(mix_name, rheology, data_dir)
+        d = nozzle_mm * 1e-3
+        R = BARREL_DIAMETER / 2
+        z_cone = R - d / 2  # 45 degrees
+        nozzle = packing.Frustum(0.0, z_cone, d / 2, R)
+        barrel = packing.Frustum(z_cone, z_cone + settings["barrel_height"], R, R)
+        region = packing.Stack((nozzle, barrel))
+        sizes = mixes.core_sizes(mix, region.volume, settings["d_cut_mm"], scale=settings["scale"], seed=seed)
+        material = scene.concrete_material(mix, sizes, max_comp_force, comp_factor)
+        omega.materials.append(material)
+        wall_mat = scene.wall_material(omega)
+        top = z_cone + 2.5 * settings["barrel_height"] + 0.05  # the walls reach above the RSA cloud
+        nozzle_ids = omega.bodies.append(walls.frustum_facets(0.0, z_cone, d / 2, R, wall_mat)
+                                         + walls.frustum_facets(z_cone, top, R, R, wall_mat))
+        bottom = omega.bodies.append(utils.wall(0.0, axis=2, sense=1, material=wall_mat))
+        conveyor = omega.bodies.append(utils.wall(-CONVEYOR_GAP, axis=2, sense=1, material=wall_mat))
+        handle = Extrusion(scene.Concrete(mix, sizes, material), list(nozzle_ids), bottom, None, conveyor, region, d,
+                           settings)
+    keep = (lambda: checkpoint.keep(omega, handle, handle.concrete.packing)) if checkpoint else None
+    scene.pack(omega, handle.concrete, handle.region, watchdog, handle.settings, seed, extension=2.5, keep=keep)
+    pos, rad = scene.positions_and_radii(omega, handle.concrete.ids)
+    handle.piston_id = omega.bodies.append(utils.wall(float(np.max(pos[:, 2] + rad)), axis=2, sense=-1,
+                                                      material=omega.materials["walls"]))
+    return handle
 
 
 def run(omega, handle, watchdog=None, effects=None, checkpoint=None):

@@ -63,25 +63,30 @@ class Slump:
 
 
 def build(omega, mix_name="M1", preset_name="test", seed=1, rheology=None, max_comp_force=None,
-          material_overrides=None, watchdog=None, data_dir=None, comp_factor=1.0):
+          material_overrides=None, watchdog=None, data_dir=None, comp_factor=1.0, checkpoint=None, resumed=None):
     """Base, cone and settled concrete in ``omega``. ``mix_name``: a paper mix, a mix of the dataset
     in ``data_dir``, or a mix.Mix; ``rheology`` replaces the mix's (a hcss.Rheology),
     ``max_comp_force`` [N] the starting F_max,comp (a calibrated value), or
-    ``comp_factor`` times the von Mises value (scene.concrete_material)."""
+    ``comp_factor`` times the von Mises value (scene.concrete_material). ``checkpoint``: an
+    extrudem.checkpoint.Checkpoint that also saves the packing as it goes; ``resumed``: the handle it resumed,
+    whose packing (in the scene already loaded) is then carried on."""
     from yade import utils
+    watchdog = watchdog or scene.Watchdog(f"slump {mix_name}")
     settings = preset(preset_name)
-    mix = mixes.get_mix(mix_name, rheology, data_dir)
-    h, rt, rb = CONE["height"], CONE["top_diameter"] / 2, CONE["bottom_diameter"] / 2
-    region = packing.Frustum(0.0, h, rb, rt)
-    sizes = mixes.core_sizes(mix, region.volume, settings["d_cut_mm"], scale=settings["scale"], seed=seed)
-    material = scene.concrete_material(mix, sizes, max_comp_force, comp_factor, **(material_overrides or {}))
-    omega.materials.append(material)
-    wall_mat = scene.wall_material(omega)
-    base = omega.bodies.append(utils.wall(0.0, axis=2, sense=1, material=wall_mat))
-    cone = omega.bodies.append(walls.frustum_facets(0.0, h, rb, rt, wall_mat))
-    concrete = scene.Concrete(mix, sizes, material)
-    scene.pack(omega, concrete, region, watchdog or scene.Watchdog(f"slump {mix_name}"), settings, seed)
-    handle = Slump(concrete, list(cone), base, region, settings)
+    handle = resumed
+    if handle is None:
+        mix = mixes.get_mix(mix_name, rheology, data_dir)
+        h, rt, rb = CONE["height"], CONE["top_diameter"] / 2, CONE["bottom_diameter"] / 2
+        region = packing.Frustum(0.0, h, rb, rt)
+        sizes = mixes.core_sizes(mix, region.volume, settings["d_cut_mm"], scale=settings["scale"], seed=seed)
+        material = scene.concrete_material(mix, sizes, max_comp_force, comp_factor, **(material_overrides or {}))
+        omega.materials.append(material)
+        wall_mat = scene.wall_material(omega)
+        base = omega.bodies.append(utils.wall(0.0, axis=2, sense=1, material=wall_mat))
+        cone = omega.bodies.append(walls.frustum_facets(0.0, h, rb, rt, wall_mat))
+        handle = Slump(scene.Concrete(mix, sizes, material), list(cone), base, region, settings)
+    keep = (lambda: checkpoint.keep(omega, handle, handle.concrete.packing)) if checkpoint else None
+    scene.pack(omega, handle.concrete, handle.region, watchdog, settings, seed, keep=keep)
     handle.forces_before_lift = contact_forces_by_height(omega)
     return handle
 
