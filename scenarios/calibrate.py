@@ -7,19 +7,25 @@
 # the dynamic yield stress, and averages the largest forces of the 10 mm band there (10 mm x the
 # preset's coarse-graining factor). Writes
 # OUT/calibration.json: F_max,comp [N], the factor over the starting value (what other scenarios and
-# presets take as --comp-factor), the yield height [m], the band profile.
+# presets take as --comp-factor), the yield height [m], the band profile. --checkpoint-every S: the packing saved
+# every S simulated seconds into OUT, a rerun resumes it (as in slump.py; -1: the preset's, 0.5 s at `paper`).
 import sys
 
 from yade import O
 
-from extrudem import calibration, results, scenario_io
+from extrudem import calibration, checkpoint, results, scenario_io
 from extrudem.experiments import slump
 
-args = scenario_io.arguments("calibrate.py", dict(mix="M1", preset="test", seed=1, out="results/calibration"), sys.argv[1:])
+args = scenario_io.arguments("calibrate.py", dict(mix="M1", preset="test", seed=1, out="results/calibration",
+                                                                checkpoint_every=-1.0), sys.argv[1:])
 if scenario_io.finished(args.out, "calibration.json"):
     print(f"calibrate: {args.out}/calibration.json exists; nothing to do")
     sys.exit(0)
-handle = slump.build(O, args.mix, args.preset, seed=args.seed, data_dir=args.data_dir, comp_factor=args.comp_factor)
+saves = checkpoint.Checkpoint(args.out, checkpoint.interval(args.checkpoint_every,
+                                                           slump.preset(args.preset)["checkpoint_every"]),
+                              scenario_io.job_identity(args))
+handle = slump.build(O, args.mix, args.preset, seed=args.seed, data_dir=args.data_dir, comp_factor=args.comp_factor,
+                     checkpoint=saves, resumed=saves.resume(O))
 c = handle.concrete
 specimen = handle.region.below(c.fill_height)
 forces = handle.forces_before_lift
@@ -33,5 +39,6 @@ result.update(mix=args.mix, preset=args.preset, seed=args.seed, starting_force_N
               specimen_height_m=specimen.z_top, band_m=band, pfc_porosity=c.pfc_porosity, particles=len(c.ids),
               density_kg_m3=c.mix.density, units="SI (m, kg, s, N)")
 results.write_json(f"{args.out}/calibration.json", result)
+saves.clear()
 print(f"calibrate {args.mix} ({args.preset}): yield height {result['yield_height_m']:.3f} m, F_max,comp "
       f"{result['max_comp_force_N']:.4g} N = {result['comp_factor']:.3g} x the starting value; wrote {args.out}/calibration.json")
