@@ -85,6 +85,7 @@ class Checkpoint:
             return
         p["taken"] = int((omega.time - p["t_begin"]) // self.every)
         p["wall_s"] = self.wall_time()
+        saving = time.time()
         self.folder.mkdir(parents=True, exist_ok=True)
         name = f"checkpoint-{omega.iter}.yade"
         tmp = self.folder / f".{os.getpid()}-{name}"
@@ -100,7 +101,8 @@ class Checkpoint:
         omega.load(str(self.folder / name))
         reattach(omega, handle)
         stage = "run" if p is handle.progress else "packing"
-        print(f"checkpoint: saved at t={omega.time:.6g} s, step {omega.iter} ({stage}) to {self.folder / name}", flush=True)
+        print(f"checkpoint: saved at t={omega.time:.6g} s, step {omega.iter} ({stage}) to {self.folder / name} "
+              f"and loaded again in {time.time() - saving:.1f} s", flush=True)
 
     def clear(self):
         """Remove the checkpoint files (the run's result is written)."""
