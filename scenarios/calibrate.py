@@ -20,10 +20,11 @@ args = scenario_io.arguments("calibrate.py", dict(mix="M1", preset="test", seed=
                                                                 checkpoint_every=-1.0), sys.argv[1:])
 if scenario_io.finished(args.out, "calibration.json"):
     print(f"calibrate: {args.out}/calibration.json exists; nothing to do")
+    checkpoint.Checkpoint(args.out, 0).clear()  # a run killed between its result and its clean-up
     sys.exit(0)
-saves = checkpoint.Checkpoint(args.out, checkpoint.interval(args.checkpoint_every,
-                                                           slump.preset(args.preset)["checkpoint_every"]),
-                              scenario_io.job_identity(args))
+# the interval resolved (-1: the preset's) before the packing's key is made of the arguments
+args.checkpoint_every = checkpoint.interval(args.checkpoint_every, slump.preset(args.preset)["checkpoint_every"])
+saves = checkpoint.Checkpoint(args.out, args.checkpoint_every, scenario_io.job_identity(args))
 handle = slump.build(O, args.mix, args.preset, seed=args.seed, data_dir=args.data_dir, comp_factor=args.comp_factor,
                      checkpoint=saves, resumed=saves.resume(O))
 c = handle.concrete

@@ -19,10 +19,12 @@ args = scenario_io.arguments("extrude.py", dict(mix="M1", nozzle=20, preset="tes
                                                 conveyor_speed=presets.CONVEYOR_SPEED, checkpoint_every=-1.0), sys.argv[1:])
 if scenario_io.finished(args.out, "extrusion.json"):
     print(f"extrude: {args.out}/extrusion.json exists; nothing to do")
+    checkpoint.Checkpoint(args.out, 0).clear()  # a run killed between its result and its clean-up
     sys.exit(0)
-saves = checkpoint.Checkpoint(args.out, checkpoint.interval(args.checkpoint_every,
-                                                           extrusion.PRESETS[presets.check(args.preset)]["checkpoint_every"]),
-                              scenario_io.job_identity(args))
+# the interval resolved (-1: the preset's) before the packing's key is made of the arguments
+args.checkpoint_every = checkpoint.interval(args.checkpoint_every,
+                                            extrusion.PRESETS[presets.check(args.preset)]["checkpoint_every"])
+saves = checkpoint.Checkpoint(args.out, args.checkpoint_every, scenario_io.job_identity(args))
 handle = saves.resume(O)
 if handle is None or handle.concrete.packing["stage"] != "done":  # not resumed, or resumed while packing
     resumed = handle

@@ -53,11 +53,14 @@ def test_a_run_killed_while_packing_and_while_testing_resumes_and_ends_as_the_ru
     assert not list(broken.glob("checkpoint*"))  # removed with the result
 
 
-def test_a_checkpoint_of_another_run_is_refused(tmp_path):
+def test_a_checkpoint_of_another_run_or_interval_is_refused(tmp_path):
     (tmp_path / checkpoint.STATE).write_bytes(pickle.dumps({"scene": "checkpoint-10.yade", "handle": None,
-                                                            "job": "slump M1 seed 1"}))
+                                                            "job": "slump M1 seed 1", "every": 0.5}))
     with pytest.raises(ValueError, match="a checkpoint of another run"):
         checkpoint.Checkpoint(tmp_path, 0.5, job="slump M2 seed 1").resume(None)
+    # resumed at another interval, the run would end as neither the one nor the other run that went through
+    with pytest.raises(ValueError, match="checkpoints every 0.5 s, this run asks for every 0.3 s"):
+        checkpoint.Checkpoint(tmp_path, 0.3, job="slump M1 seed 1").resume(None)
 
 
 @pytest.mark.parametrize("every", ["-2", "nan"])

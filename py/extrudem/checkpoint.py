@@ -10,8 +10,9 @@ and loads. The interactions are saved sorted by their bodies' ids (YADE's ``seri
 cache saves them), which renews their memory order as the material flows.
 
 Each experiment's preset table says how often (``checkpoint_every``): off (0) at `test` and `quick`, whose runs
-take seconds to minutes (a rerun redoes such a job), on at `paper`, whose runs take hours. The packing is not
-checkpointed (the packing cache, ``--packings``, keeps a finished one).
+take seconds to minutes (a rerun redoes such a job), on at `paper`, whose runs take hours. The packing is
+checkpointed too (``scene.fill`` keeps its place in ``concrete.packing``). A rerun must ask for the interval the
+checkpoint was made with: another one would end as neither run, and is refused.
 
 Files: ``OUT/checkpoint-<step>.yade`` (the scene, YADE's binary format) and ``OUT/checkpoint.pickle`` (written
 last, atomically, naming the scene file it goes with: a crash while saving leaves the previous checkpoint
@@ -55,6 +56,9 @@ class Checkpoint:
         if saved["job"] != self.job:
             raise ValueError(f"{state}: a checkpoint of another run ({saved['job']}), not of this one ({self.job}); "
                              "remove it or choose another --out")
+        if saved["every"] != self.every:
+            raise ValueError(f"{state}: checkpoints every {saved['every']:g} s, this run asks for every {self.every:g} s; "
+                             f"rerun with --checkpoint-every {saved['every']:g}, or remove the checkpoint to start again")
         omega.load(str(self.folder / saved["scene"]))
         handle = saved["handle"]
         reattach(omega, handle)
@@ -94,10 +98,10 @@ class Checkpoint:
         with open(tmp, "rb") as f:
             os.fsync(f.fileno())
         os.replace(tmp, self.folder / name)
-        write_atomic(self.folder / STATE, pickle.dumps({"scene": name, "handle": handle, "job": self.job}))
-        for old in self.folder.glob("checkpoint-*.yade"):
-            if old.name != name:
-                old.unlink()
+        write_atomic(self.folder / STATE, pickle.dumps({"scene": name, "handle": handle, "job": self.job, "every": self.every}))
+        for old in [*self.folder.glob("checkpoint-*.yade"), *self.folder.glob(".*-checkpoint-*.yade")]:
+            if old.name != name:  # the previous scene, and any half-written one of a process killed while saving
+                old.unlink(missing_ok=True)
         omega.load(str(self.folder / name))
         reattach(omega, handle)
         stage = "run" if p is handle.progress else "packing"
@@ -106,5 +110,5 @@ class Checkpoint:
 
     def clear(self):
         """Remove the checkpoint files (the run's result is written)."""
-        for f in [self.folder / STATE, *self.folder.glob("checkpoint-*.yade")]:
+        for f in [self.folder / STATE, *self.folder.glob("checkpoint-*.yade"), *self.folder.glob(".*-checkpoint-*.yade")]:
             f.unlink(missing_ok=True)
