@@ -24,7 +24,8 @@ if scenario_io.finished(args.out, "calibration.json"):
     sys.exit(0)
 # the interval resolved (-1: the preset's) before the packing's key is made of the arguments
 args.checkpoint_every = checkpoint.interval(args.checkpoint_every, slump.preset(args.preset)["checkpoint_every"])
-saves = checkpoint.Checkpoint(args.out, args.checkpoint_every, scenario_io.job_identity(args))
+saves = checkpoint.Checkpoint(args.out, args.checkpoint_every, scenario_io.job_identity(args),
+                              scenario_io.code_digest())
 handle = slump.build(O, args.mix, args.preset, seed=args.seed, data_dir=args.data_dir, comp_factor=args.comp_factor,
                      checkpoint=saves, resumed=saves.resume(O))
 c = handle.concrete
@@ -38,7 +39,7 @@ start = c.material.maxCompForce
 result.update(mix=args.mix, preset=args.preset, seed=args.seed, starting_force_N=start,
               comp_factor=args.comp_factor * result["max_comp_force_N"] / start,
               specimen_height_m=specimen.z_top, band_m=band, pfc_porosity=c.pfc_porosity, particles=len(c.ids),
-              density_kg_m3=c.mix.density, units="SI (m, kg, s, N)")
+              density_kg_m3=c.mix.density, units="SI (m, kg, s, N)", **saves.provenance())
 results.write_json(f"{args.out}/calibration.json", result)
 saves.clear()
 print(f"calibrate {args.mix} ({args.preset}): yield height {result['yield_height_m']:.3f} m, F_max,comp "

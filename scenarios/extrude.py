@@ -24,7 +24,8 @@ if scenario_io.finished(args.out, "extrusion.json"):
 # the interval resolved (-1: the preset's) before the packing's key is made of the arguments
 args.checkpoint_every = checkpoint.interval(args.checkpoint_every,
                                             extrusion.PRESETS[presets.check(args.preset)]["checkpoint_every"])
-saves = checkpoint.Checkpoint(args.out, args.checkpoint_every, scenario_io.job_identity(args))
+saves = checkpoint.Checkpoint(args.out, args.checkpoint_every, scenario_io.job_identity(args),
+                              scenario_io.code_digest())
 handle = saves.resume(O)
 if handle is None or handle.concrete.packing["stage"] != "done":  # not resumed, or resumed while packing
     resumed = handle
@@ -35,7 +36,8 @@ if handle is None or handle.concrete.packing["stage"] != "done":  # not resumed,
         scenario_io.add_vtk(O, args.out, "extrude")
 result = extrusion.run(O, handle, effects=args.effect_spec, checkpoint=saves)
 result.update(mix=args.mix, nozzle_mm=args.nozzle, preset=args.preset, seed=args.seed, comp_factor=args.comp_factor,
-              max_comp_force_N=handle.concrete.material.maxCompForce, effects=args.effects, units="SI (m, kg, s, N)")
+              max_comp_force_N=handle.concrete.material.maxCompForce, effects=args.effects, units="SI (m, kg, s, N)",
+              **saves.provenance())
 scenario_io.write_csv(f"{args.out}/force.csv", ["time_s", "piston_force_N", "extruded_mass_kg"],
                       zip(result["time_s"], result["piston_force_N"], result["extruded_mass_kg"]))
 results.write_json(f"{args.out}/extrusion.json", result)

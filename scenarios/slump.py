@@ -26,7 +26,8 @@ if scenario_io.finished(args.out, "slump.json"):
     sys.exit(0)
 # the interval resolved (-1: the preset's) before the packing's key is made of the arguments
 args.checkpoint_every = checkpoint.interval(args.checkpoint_every, slump.preset(args.preset)["checkpoint_every"])
-saves = checkpoint.Checkpoint(args.out, args.checkpoint_every, scenario_io.job_identity(args))
+saves = checkpoint.Checkpoint(args.out, args.checkpoint_every, scenario_io.job_identity(args),
+                              scenario_io.code_digest())
 handle = saves.resume(O)
 if handle is None or handle.concrete.packing["stage"] != "done":  # not resumed, or resumed while packing
     resumed = handle
@@ -37,7 +38,8 @@ if handle is None or handle.concrete.packing["stage"] != "done":  # not resumed,
         scenario_io.add_vtk(O, args.out, "slump")
 result = slump.run(O, handle, effects=args.effect_spec, checkpoint=saves)
 result.update(mix=args.mix, preset=args.preset, seed=args.seed, comp_factor=args.comp_factor,
-              max_comp_force_N=handle.concrete.material.maxCompForce, effects=args.effects, units="SI (m, kg, s, N)")
+              max_comp_force_N=handle.concrete.material.maxCompForce, effects=args.effects, units="SI (m, kg, s, N)",
+              **saves.provenance())
 scenario_io.write_csv(f"{args.out}/contact_forces.csv", ["height_m", "normal_force_N"], handle.forces_before_lift)
 results.write_json(f"{args.out}/slump.json", result)
 saves.clear()

@@ -7,6 +7,7 @@ import json
 import pickle
 import subprocess
 import time
+from types import SimpleNamespace
 
 import pytest
 
@@ -61,6 +62,23 @@ def test_a_checkpoint_of_another_run_or_interval_is_refused(tmp_path):
     # resumed at another interval, the run would end as neither the one nor the other run that went through
     with pytest.raises(ValueError, match="checkpoints every 0.5 s, this run asks for every 0.3 s"):
         checkpoint.Checkpoint(tmp_path, 0.3, job="slump M1 seed 1").resume(None)
+
+
+def test_a_run_resumed_by_other_code_says_so_in_its_result(tmp_path, O):
+    """O.load of a real (empty) scene: what matters is the record of the code versions."""
+
+    import yade
+    O.materials.append(yade.FrictMat())
+    O.save(str(tmp_path / "checkpoint-0.yade"))
+    handle = SimpleNamespace(concrete=SimpleNamespace(material=SimpleNamespace(id=0)))  # what reattach() reads
+    (tmp_path / checkpoint.STATE).write_bytes(pickle.dumps({"scene": "checkpoint-0.yade", "handle": handle, "job": "j",
+                                                            "every": 0.5, "codes": ["aaa"]}))
+    same = checkpoint.Checkpoint(tmp_path, 0.5, job="j", code="aaa")
+    same.resume(O)
+    assert same.provenance() == {}
+    other = checkpoint.Checkpoint(tmp_path, 0.5, job="j", code="bbb")
+    other.resume(O)
+    assert other.provenance() == {"code_versions": ["aaa", "bbb"]}
 
 
 @pytest.mark.parametrize("every", ["-2", "nan"])

@@ -42,10 +42,11 @@ class Checkpoint:
     """Checkpoints of one run into ``folder`` every ``every_s`` simulated seconds (0: never). ``job``: what the run
     is (its arguments, as text); a checkpoint of another job in the same folder is refused, not resumed."""
 
-    def __init__(self, folder, every_s, job=""):
+    def __init__(self, folder, every_s, job="", code=""):
         require("checkpoint_every", every_s, math.isfinite(every_s) and every_s >= 0, ">= 0 s of simulated time (0: off)")
-        self.folder, self.every, self.job = Path(folder), float(every_s), job
+        self.folder, self.every, self.job, self.code = Path(folder), float(every_s), job, code
         self.started = time.time()
+        self.codes = [code]  # the code versions the run went through: more than one if resumed by other code
 
     def resume(self, omega):
         """The handle an earlier run of this job saved, its scene loaded into ``omega``; None when none was saved."""
@@ -59,6 +60,11 @@ class Checkpoint:
         if saved["every"] != self.every:
             raise ValueError(f"{state}: checkpoints every {saved['every']:g} s, this run asks for every {self.every:g} s; "
                              f"rerun with --checkpoint-every {saved['every']:g}, or remove the checkpoint to start again")
+        self.codes = saved.get("codes", [saved.get("code", "")])
+        if self.codes[-1] != self.code:
+            self.codes.append(self.code)
+            print(f"checkpoint: WARNING: {state} was saved by other code ({', '.join(self.codes[:-1])}) than this "
+                  f"({self.code}): the result will say it ran on both (code_versions)", flush=True)
         omega.load(str(self.folder / saved["scene"]))
         handle = saved["handle"]
         reattach(omega, handle)
@@ -98,7 +104,8 @@ class Checkpoint:
         with open(tmp, "rb") as f:
             os.fsync(f.fileno())
         os.replace(tmp, self.folder / name)
-        write_atomic(self.folder / STATE, pickle.dumps({"scene": name, "handle": handle, "job": self.job, "every": self.every}))
+        write_atomic(self.folder / STATE, pickle.dumps({"scene": name, "handle": handle, "job": self.job, "every": self.every,
+                                                       "codes": self.codes}))
         for old in [*self.folder.glob("checkpoint-*.yade"), *self.folder.glob(".*-checkpoint-*.yade")]:
             if old.name != name:  # the previous scene, and any half-written one of a process killed while saving
                 old.unlink(missing_ok=True)
@@ -107,6 +114,10 @@ class Checkpoint:
         stage = "run" if p is handle.progress else "packing"
         print(f"checkpoint: saved at t={omega.time:.6g} s, step {omega.iter} ({stage}) to {self.folder / name} "
               f"and loaded again in {time.time() - saving:.1f} s", flush=True)
+
+    def provenance(self):
+        """For the result: the code versions, when a resumed run went through more than one ({} otherwise)."""
+        return {"code_versions": self.codes} if len(self.codes) > 1 else {}
 
     def clear(self):
         """Remove the checkpoint files (the run's result is written)."""

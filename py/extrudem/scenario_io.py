@@ -58,7 +58,7 @@ def add_vtk(omega, folder, name, every=2000):
                                                       recorders=["spheres", "facets", "intr"])]
 
 
-def _code_digest():
+def code_digest():
     """What a packing is made by: our Python sources, the scenario scripts and the plugin library."""
     from . import runtime
     h = hashlib.sha256()
@@ -78,7 +78,7 @@ def packing_key(script, args):
     from .mix import inputs_digest
     shaping = sorted((k, str(v)) for k, v in vars(args).items() if k not in NOT_PACKING)
     inputs = inputs_digest(args.data_dir or BUNDLED)
-    text = repr((script, shaping, inputs, _code_digest()))
+    text = repr((script, shaping, inputs, code_digest()))
     return f"{script}-{hashlib.sha256(text.encode()).hexdigest()[:16]}"
 
 
