@@ -66,6 +66,11 @@ def starting_comp_force(mix, sizes):
 
 
 CHECK_STEPS = 200  # steps between two watchdog checks while settling
+# [-] unbalanced-force ratio at which a packing round's settling ends, at most (the preset's tolerance when that is
+# looser): between rounds the settling only sets where the next round's particles start, the specimen's
+# equilibrium is the last settling's, at the preset's tolerance (the paper's 1e-5 at `paper`). Equal to `quick`'s
+# tolerance, so `test` (2e-2) and `quick` are unchanged; at `paper` a round no longer runs to its 5 s cap.
+ROUND_TOLERANCE = 5e-3
 
 
 class Watchdog:
@@ -179,8 +184,9 @@ def fill(omega, concrete, region, watchdog, tolerance, max_time_per_round, exten
     """Fill ``region`` (packing.Frustum/Stack) to its top with the concrete's particles (module doc).
 
     Rounds of RSA in the space above the settled material, drawing sizes from the grading sample,
-    each followed by settling, until the settled material reaches the top; then the particles whose
-    centres lie above the top are removed. Walls must be in the scene. Sets concrete.ids,
+    each followed by settling (to ROUND_TOLERANCE at most strict), until the settled material reaches the top;
+    then the particles whose centres lie above the top are removed, the porosity is adjusted and the specimen
+    settles to ``tolerance``. Walls must be in the scene. Sets concrete.ids,
     concrete.porosity (true void fraction in the bulk, one particle diameter away from the
     walls and the top) and concrete.rounds.
 
@@ -196,6 +202,7 @@ def fill(omega, concrete, region, watchdog, tolerance, max_time_per_round, exten
                                 t_begin=omega.time, taken=0)
     p = concrete.packing
     tall = packing.extend_upwards(region, extension)
+    between_rounds = max(tolerance, ROUND_TOLERANCE)
     while p["stage"] == "rounds":
         if p["until"] is None:  # the next round's RSA
             p["round"] += 1
@@ -206,9 +213,11 @@ def fill(omega, concrete, region, watchdog, tolerance, max_time_per_round, exten
                                           seed=seed + p["round"])
             concrete.ids += add_particles(omega, concrete.material, centres, placed)
             p["until"] = omega.time + max_time_per_round
-        settle(omega, watchdog, tolerance, max_time_per_round, until=p["until"], after_chunk=keep)
+        unbalanced = settle(omega, watchdog, between_rounds, max_time_per_round, until=p["until"], after_chunk=keep)
         p["until"] = None
         pos, rad = positions_and_radii(omega, concrete.ids)
+        print(f"packing: round {p['round']}, {len(concrete.ids)} particles, unbalanced force {unbalanced:.3g} at "
+              f"t={omega.time:.4g} s", file=watchdog.stream, flush=True)
         if np.max(pos[:, 2]) >= region.z_top or p["round"] == max_rounds:
             p["stage"] = "trim"
     if p["stage"] == "trim":
@@ -220,12 +229,14 @@ def fill(omega, concrete, region, watchdog, tolerance, max_time_per_round, exten
         concrete.ids = [i for i, z in zip(concrete.ids, pos[:, 2]) if z <= region.z_top]
         p.update(stage="adjust", adjust_round=0, rng=np.random.default_rng(seed))
     if p["stage"] == "adjust":
-        adjust_porosity(omega, concrete, region, concrete.sizes.porosity, watchdog, tolerance, max_time_per_round,
+        adjust_porosity(omega, concrete, region, concrete.sizes.porosity, watchdog, between_rounds, max_time_per_round,
                         seed=seed, keep=keep)
         p.update(stage="settle", until=omega.time + max_time_per_round)
     if p["stage"] == "settle":
-        settle(omega, watchdog, tolerance, max_time_per_round, until=p["until"], after_chunk=keep)
+        unbalanced = settle(omega, watchdog, tolerance, max_time_per_round, until=p["until"], after_chunk=keep)
         p.update(stage="done", until=None)
+        print(f"packing: settled, {len(concrete.ids)} particles, unbalanced force {unbalanced:.3g} at t={omega.time:.4g} s",
+              file=watchdog.stream, flush=True)
     pos, rad = positions_and_radii(omega, concrete.ids)
     concrete.fill_height = float(np.max(pos[:, 2] + rad))
     # bulk porosity: away from the walls and the top by one mean particle diameter
