@@ -22,10 +22,7 @@ if scenario_io.finished(args.out, "calibration.json"):
     print(f"calibrate: {args.out}/calibration.json exists; nothing to do")
     checkpoint.Checkpoint(args.out, 0).clear()  # a run killed between its result and its clean-up
     sys.exit(0)
-# the interval resolved (-1: the preset's) before the packing's key is made of the arguments
-args.checkpoint_every = checkpoint.interval(args.checkpoint_every, slump.preset(args.preset)["checkpoint_every"])
-saves = checkpoint.Checkpoint(args.out, args.checkpoint_every, scenario_io.job_identity(args),
-                              scenario_io.code_digest())
+saves = scenario_io.checkpoints(args, slump.preset(args.preset)["checkpoint_every"])
 handle = slump.build(O, args.mix, args.preset, seed=args.seed, data_dir=args.data_dir, comp_factor=args.comp_factor,
                      checkpoint=saves, resumed=saves.resume(O))
 c = handle.concrete

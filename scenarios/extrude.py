@@ -21,19 +21,10 @@ if scenario_io.finished(args.out, "extrusion.json"):
     print(f"extrude: {args.out}/extrusion.json exists; nothing to do")
     checkpoint.Checkpoint(args.out, 0).clear()  # a run killed between its result and its clean-up
     sys.exit(0)
-# the interval resolved (-1: the preset's) before the packing's key is made of the arguments
-args.checkpoint_every = checkpoint.interval(args.checkpoint_every,
-                                            extrusion.PRESETS[presets.check(args.preset)]["checkpoint_every"])
-saves = checkpoint.Checkpoint(args.out, args.checkpoint_every, scenario_io.job_identity(args),
-                              scenario_io.code_digest())
-handle = saves.resume(O)
-if handle is None or handle.concrete.packing["stage"] != "done":  # not resumed, or resumed while packing
-    resumed = handle
-    handle = scenario_io.packed(O, "extrude", args, lambda: extrusion.build(
-        O, args.mix, args.nozzle, args.preset, piston_speed=args.piston_speed, conveyor_speed=args.conveyor_speed,
-        seed=args.seed, data_dir=args.data_dir, comp_factor=args.comp_factor, checkpoint=saves, resumed=resumed))
-    if args.vtk:
-        scenario_io.add_vtk(O, args.out, "extrude")
+saves = scenario_io.checkpoints(args, extrusion.PRESETS[presets.check(args.preset)]["checkpoint_every"])
+handle = scenario_io.resumed_or_packed(O, "extrude", args, saves, lambda resumed: extrusion.build(
+    O, args.mix, args.nozzle, args.preset, piston_speed=args.piston_speed, conveyor_speed=args.conveyor_speed,
+    seed=args.seed, data_dir=args.data_dir, comp_factor=args.comp_factor, checkpoint=saves, resumed=resumed))
 result = extrusion.run(O, handle, effects=args.effect_spec, checkpoint=saves)
 result.update(mix=args.mix, nozzle_mm=args.nozzle, preset=args.preset, seed=args.seed, comp_factor=args.comp_factor,
               max_comp_force_N=handle.concrete.material.maxCompForce, effects=args.effects, units="SI (m, kg, s, N)",

@@ -24,18 +24,10 @@ if scenario_io.finished(args.out, "slump.json"):
     print(f"slump: {args.out}/slump.json exists; nothing to do")
     checkpoint.Checkpoint(args.out, 0).clear()  # a run killed between its result and its clean-up
     sys.exit(0)
-# the interval resolved (-1: the preset's) before the packing's key is made of the arguments
-args.checkpoint_every = checkpoint.interval(args.checkpoint_every, slump.preset(args.preset)["checkpoint_every"])
-saves = checkpoint.Checkpoint(args.out, args.checkpoint_every, scenario_io.job_identity(args),
-                              scenario_io.code_digest())
-handle = saves.resume(O)
-if handle is None or handle.concrete.packing["stage"] != "done":  # not resumed, or resumed while packing
-    resumed = handle
-    handle = scenario_io.packed(O, "slump", args, lambda: slump.build(
-        O, args.mix, args.preset, seed=args.seed, data_dir=args.data_dir, comp_factor=args.comp_factor,
-        checkpoint=saves, resumed=resumed))
-    if args.vtk:
-        scenario_io.add_vtk(O, args.out, "slump")
+saves = scenario_io.checkpoints(args, slump.preset(args.preset)["checkpoint_every"])
+handle = scenario_io.resumed_or_packed(O, "slump", args, saves, lambda resumed: slump.build(
+    O, args.mix, args.preset, seed=args.seed, data_dir=args.data_dir, comp_factor=args.comp_factor,
+    checkpoint=saves, resumed=resumed))
 result = slump.run(O, handle, effects=args.effect_spec, checkpoint=saves)
 result.update(mix=args.mix, preset=args.preset, seed=args.seed, comp_factor=args.comp_factor,
               max_comp_force_N=handle.concrete.material.maxCompForce, effects=args.effects, units="SI (m, kg, s, N)",

@@ -87,6 +87,27 @@ def job_identity(args):
     return repr(sorted((k, v) for k, v in vars(args).items() if k not in ("out", "checkpoint_every", "effect_spec")))
 
 
+def checkpoints(args, preset_every):
+    """The run's extrudem.checkpoint.Checkpoint in ``args.out``; ``args.checkpoint_every`` resolved first (-1: the
+    preset's ``preset_every``), so that the packing's key holds the interval used."""
+    from . import checkpoint
+    args.checkpoint_every = checkpoint.interval(args.checkpoint_every, preset_every)
+    return checkpoint.Checkpoint(args.out, args.checkpoint_every, job_identity(args), code_digest())
+
+
+def resumed_or_packed(omega, script, args, saves, build):
+    """The scene and handle to run: the checkpoint's when it was saved during the test, else the packing —
+    ``build(resumed)`` going on from a checkpoint saved while packing (``resumed``: its handle, or None), through
+    the packing cache (``packed``); then YADE's VTK recorder if ``args.vtk`` (a resumed test has it already)."""
+    handle = saves.resume(omega)
+    if handle is not None and handle.concrete.packing["stage"] == "done":
+        return handle
+    handle = packed(omega, script, args, lambda resumed=handle: build(resumed))
+    if args.vtk:
+        add_vtk(omega, args.out, script)
+    return handle
+
+
 def in_body_order(omega, handle):
     """The scene saved and loaded again in memory with its interactions sorted by their bodies' ids (YADE's
     ``serializeSorted``): the loaded scene holds interactions, geometries and physics in the bodies' order,
