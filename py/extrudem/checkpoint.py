@@ -19,13 +19,12 @@ last, atomically, naming the scene file it goes with: a crash while saving leave
 whole). Both are removed once the run's result is written.
 """
 import math
-import os
 import pickle
 import time
 from pathlib import Path
 
 from .results import write_atomic
-from .scenario_io import reattach
+from .scenario_io import reattach, save_sorted
 from .validate import require
 
 STATE = "checkpoint.pickle"
@@ -72,12 +71,13 @@ class Checkpoint:
               flush=True)
         return handle
 
-    def begin(self, omega, handle, **progress):
-        """Start the run's progress record (on ``handle.progress``) unless a resumed run has one; True if it started."""
+    def begin(self, omega, handle):
+        """Start the run's progress record (``handle.progress``; the caller adds its own state to it) unless a
+        resumed run has one; True if it started."""
         if handle.progress is not None:
             self.started = time.time() - handle.progress["wall_s"]
             return False
-        handle.progress = dict(progress, t_begin=omega.time, taken=0, wall_s=0.0)
+        handle.progress = dict(t_begin=omega.time, taken=0, wall_s=0.0)
         self.started = time.time()
         return True
 
@@ -94,19 +94,15 @@ class Checkpoint:
         if self.every <= 0 or omega.time < p["t_begin"] + (p["taken"] + 1) * self.every:
             return
         p["taken"] = int((omega.time - p["t_begin"]) // self.every)
-        p["wall_s"] = self.wall_time()
+        if handle.progress is not None:  # the test's record keeps the wall time (a packing's is not reported)
+            handle.progress["wall_s"] = self.wall_time()
         saving = time.time()
         self.folder.mkdir(parents=True, exist_ok=True)
         name = f"checkpoint-{omega.iter}.yade"
-        tmp = self.folder / f".{os.getpid()}-{name}"
-        omega.interactions.serializeSorted = True
-        omega.save(str(tmp))
-        with open(tmp, "rb") as f:
-            os.fsync(f.fileno())
-        os.replace(tmp, self.folder / name)
+        save_sorted(omega, self.folder / name)
         write_atomic(self.folder / STATE, pickle.dumps({"scene": name, "handle": handle, "job": self.job, "every": self.every,
                                                        "codes": self.codes}))
-        for old in [*self.folder.glob("checkpoint-*.yade"), *self.folder.glob(".*-checkpoint-*.yade")]:
+        for old in self._scenes():
             if old.name != name:  # the previous scene, and any half-written one of a process killed while saving
                 old.unlink(missing_ok=True)
         omega.load(str(self.folder / name))
@@ -121,5 +117,9 @@ class Checkpoint:
 
     def clear(self):
         """Remove the checkpoint files (the run's result is written)."""
-        for f in [self.folder / STATE, *self.folder.glob("checkpoint-*.yade"), *self.folder.glob(".*-checkpoint-*.yade")]:
+        for f in [self.folder / STATE, *self._scenes()]:
             f.unlink(missing_ok=True)
+
+    def _scenes(self):
+        """The scene files in the folder, with the half-written ones (scenario_io.save_sorted's temporary names)."""
+        return [*self.folder.glob("checkpoint-*.yade"), *self.folder.glob(".*-checkpoint-*.yade")]

@@ -118,6 +118,18 @@ def in_body_order(omega, handle):
     return reattach(omega, handle)
 
 
+def save_sorted(omega, path):
+    """YADE's O.save of the scene to ``path`` (its suffix picks the format), the interactions sorted by their bodies'
+    ids, atomically: through ``.<pid>-<name>`` in the same folder, synced, then renamed."""
+    path = Path(path)
+    tmp = path.with_name(f".{os.getpid()}-{path.name}")
+    omega.interactions.serializeSorted = True
+    omega.save(str(tmp))
+    with open(tmp, "rb") as f:
+        os.fsync(f.fileno())
+    os.replace(tmp, path)
+
+
 def reattach(omega, handle):
     """Point the handle's material at the loaded scene's own (a loaded scene holds new objects); returns it."""
     handle.concrete.material = omega.materials[handle.concrete.material.id]
@@ -142,12 +154,7 @@ def packed(omega, script, args, build):
         fcntl.flock(lock, fcntl.LOCK_EX)
         if not (scene.is_file() and meta.is_file()):
             handle = build()
-            omega.interactions.serializeSorted = True
-            tmp = f"{stem.with_name('.' + stem.name)}.{os.getpid()}.yade.gz"
-            omega.save(tmp)
-            with open(tmp, "rb") as f:
-                os.fsync(f.fileno())
-            os.replace(tmp, scene)
+            save_sorted(omega, scene)
             write_atomic(meta, pickle.dumps(handle))
             print(f"packing: saved {scene}")
         else:

@@ -116,7 +116,8 @@ def run(omega, handle, watchdog=None, effects=None, checkpoint=None):
     watchdog = watchdog or scene.Watchdog("extrusion")
     checkpoint = checkpoint or checkpoints.Checkpoint("", 0)
     s, c = handle.settings, handle.concrete
-    if checkpoint.begin(omega, handle, inertial=0.0):
+    if checkpoint.begin(omega, handle):  # not resumed: the state of a run that starts
+        handle.progress.update(inertial=0.0)
         catalogue.install(omega, effects or {})
         omega.bodies.erase(handle.bottom_id)
         omega.bodies[handle.piston_id].state.vel = (0, 0, -s["piston_speed"])

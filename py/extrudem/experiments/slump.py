@@ -119,7 +119,8 @@ def run(omega, handle, watchdog=None, effects=None, checkpoint=None):
     watchdog = watchdog or scene.Watchdog("slump")
     checkpoint = checkpoint or checkpoints.Checkpoint("", 0)
     c, s = handle.concrete, handle.settings
-    if checkpoint.begin(omega, handle, phase="lift", mass0=c.mass(omega), inertial=0.0, history=[(0.0, *shape(omega, c))]):
+    if checkpoint.begin(omega, handle):  # not resumed: the state of a test that starts
+        handle.progress.update(phase="lift", mass0=c.mass(omega), inertial=0.0, history=[(0.0, *shape(omega, c))])
         catalogue.install(omega, effects or {})
         lift = yade.TranslationEngine(ids=handle.cone_ids, translationAxis=(0, 0, 1), velocity=LIFT_SPEED)
         omega.engines = omega.engines[:-1] + [lift, omega.engines[-1]]
