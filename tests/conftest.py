@@ -44,3 +44,14 @@ def m3_dataset(tmp_path):
     (folder / "mixes.csv").write_text(mixes[0] + "".join(m for m in mixes if m.startswith("M3,")))
     data.load_dataset(folder)
     return folder
+
+
+# Wall time of each long test module alone [s] (measured; `./bin/extrudem test --durations=0`, session 14). Under
+# pytest-xdist (`extrudem test` runs a module per process on every core) the longest modules start first, so that
+# no long one starts last while the other cores are idle (longest processing time first).
+MODULE_SECONDS = {"test_hidden_effects.py": 1000}
+
+
+def pytest_collection_modifyitems(session, config, items):
+    weight = {item: MODULE_SECONDS.get(item.path.name, 0) for item in items}
+    items.sort(key=lambda item: -weight[item])  # stable: a module's own order is kept

@@ -68,3 +68,32 @@ def test_void_fraction_of_known_arrangements():
     # two identical overlapping spheres cover what one covers
     two = packing.void_fraction(box, np.array([[0.0, 0.0, 0.5], [0.0, 0.0, 0.5]]), np.array([0.5, 0.5]), samples=400000)
     assert two == pytest.approx(one, abs=0.005)
+
+
+SPECIMEN = """
+import json, sys
+from extrudem import mix, packing
+c = mix.core_sizes(mix.get_mix("M1"), 2e-4, d_cut_mm=1.18, seed=3)
+cone = packing.Frustum(0.0, 0.3, 0.1, 0.05)
+centres, placed = packing.rsa(packing.extend_upwards(cone, 3), c.outer_radii[:150], seed=2)
+print(json.dumps([c.shell_thickness, *c.diameters.tolist(), *centres.ravel().tolist()]))
+"""
+
+
+def test_the_specimen_does_not_depend_on_numpy_s_vector_maths():
+    """numpy picks its loops by the processor (AVX-512's SVML power differs from the C library's in the last bits),
+    and a packing turns last bits into another specimen: the sizes, the shell and the RSA positions must be the
+    same to the bit with numpy's every dispatched CPU feature switched off (its baseline loops)."""
+    import os
+    import subprocess
+    import sys
+    from numpy.core._multiarray_umath import __cpu_dispatch__, __cpu_features__
+    have = [f for f in __cpu_dispatch__ if __cpu_features__.get(f)]
+    runs = []
+    for disabled in ([], have):
+        env = dict(os.environ, NPY_DISABLE_CPU_FEATURES=" ".join(disabled))
+        proc = subprocess.run([sys.executable, "-c", SPECIMEN], env=env, capture_output=True, text=True, timeout=120)
+        assert proc.returncode == 0, proc.stderr[-2000:]
+        runs.append(proc.stdout)
+    assert have, "numpy dispatches no CPU feature here: nothing to compare"
+    assert runs[0] == runs[1]

@@ -177,9 +177,23 @@ def _print_plan(command, rows, args, then=""):
     return 0
 
 
+def _test_processes(pytest_args):
+    """pytest-xdist's options that run the suite on every core, a test module per process (its module-scoped
+    runs stay in one process), unless the caller chose (-n, -p no:xdist) or xdist is missing."""
+    if any(a == "-n" or a.startswith(("-n", "--numprocesses", "--dist")) or a == "no:xdist" for a in pytest_args):
+        return []
+    import importlib.util
+    if importlib.util.find_spec("xdist") is None:  # Debian's python3-pytest-xdist
+        print("extrudem test: pytest-xdist is missing (Debian's python3-pytest-xdist): the tests run one at a time",
+              file=sys.stderr)
+        return []
+    return ["-n", "auto", "--dist", "loadfile"]
+
+
 def cmd_test(args):
     runtime.run_setup()
-    argv = [runtime.PYTHON, "-m", "pytest", str(runtime.ROOT / "tests"), *args.pytest_args]
+    argv = [runtime.PYTHON, "-m", "pytest", str(runtime.ROOT / "tests"), *_test_processes(args.pytest_args),
+            *args.pytest_args]
     env = runtime.yade_environment()
     env["PYTHONDONTWRITEBYTECODE"] = "1"
     os.chdir(runtime.ROOT)

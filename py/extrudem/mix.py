@@ -23,6 +23,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from .hcss import Rheology
+from .packing import power
 from .observables import RHEOMETER  # the rheometer rows a mix's rheology comes from
 from .presets import D_MAX_MM
 from .validate import require
@@ -51,7 +52,7 @@ class Grading:
 
     def passing(self, d):
         """Mass fraction passing a sieve of d [mm]."""
-        return np.clip(np.asarray(d, float) / self.d_max, 0.0, 1.0) ** self.exponent
+        return power(np.clip(np.asarray(d, float) / self.d_max, 0.0, 1.0), self.exponent)
 
     def cumulative_retained_percent(self):
         return {s: 100.0 * (1.0 - float(self.passing(s))) for s in SIEVES_MM}
@@ -193,7 +194,8 @@ def core_sizes(mix, volume, d_cut_mm=2.36, porosity=0.1, scale=1.0, max_particle
     d = np.sort(np.array(diameters))[::-1]
     radii = d / 2
     shell_volume = shell_fraction * volume
-    W = brentq(lambda w: np.sum(4 / 3 * math.pi * ((radii + w) ** 3 - radii ** 3)) - shell_volume, 0.0, radii.max() * 10)
+    W = brentq(lambda w: np.sum(4 / 3 * math.pi * (power(radii + w, 3) - power(radii, 3))) - shell_volume, 0.0,
+               radii.max() * 10)
     return CoreSizes(d, W, core_fraction, porosity, scale,
                      notes=[f"grading exponent {g.exponent:.3f} fitted to FM {mix.fineness_modulus}",
                             f"cores: aggregate above {d_cut_mm} mm, {100 * coarse:.1f} % of the sand"])

@@ -20,6 +20,17 @@ import numpy as np
 
 
 
+def power(a, exponent):
+    """a ** exponent elementwise by the C library's pow, the same on every machine. numpy's own power runs
+    SVML's vector code on AVX-512 processors and the C library's pow elsewhere; the two differ in the last
+    bits, and a packing, being chaotic, turns last bits into another specimen (session 14: the `test` slump of
+    M1, seed 1, 450 particles on an AVX-512 machine, 457 on an AVX2 one). Returns a float for a float."""
+    if np.ndim(a) == 0:
+        return math.pow(float(a), exponent)
+    a = np.asarray(a, float)
+    return np.fromiter((math.pow(x, exponent) for x in a.ravel()), float, a.size).reshape(a.shape)
+
+
 @dataclass(frozen=True)
 class Frustum:
     """Axisymmetric frustum about the z axis through (x0, y0): radius r_bottom at z_bottom, r_top at z_top."""

@@ -250,7 +250,7 @@ def pfc_porosity(region, pos, rad):
     """PFC's porosity of the filled container: 1 - (volume of its particles, overlaps not removed) /
     container volume. All the specimen's particles count, also those whose centres sit a little
     outside a wall they press into."""
-    return 1.0 - float(np.sum(4 / 3 * math.pi * rad ** 3)) / region.volume
+    return 1.0 - float(np.sum(4 / 3 * math.pi * packing.power(rad, 3))) / region.volume
 
 
 POROSITY_TOLERANCE = 0.005  # |PFC porosity - target| accepted after the adjustment
@@ -283,7 +283,7 @@ def adjust_porosity(omega, concrete, region, target, watchdog, tolerance, max_ti
         k = p["adjust_round"]
         if p["until"] is None:  # the next round's insertion
             pos, rad = positions_and_radii(omega, concrete.ids)
-            volumes = 4 / 3 * math.pi * rad ** 3
+            volumes = 4 / 3 * math.pi * packing.power(rad, 3)
             surplus = float(np.sum(volumes)) - (1.0 - target) * region.volume
             if surplus >= -tolerance_porosity * region.volume:
                 break
@@ -307,7 +307,7 @@ def adjust_porosity(omega, concrete, region, target, watchdog, tolerance, max_ti
         omega.bodies.erase(p["lid"])
         p.update(adjust_round=k + 1, until=None)
     pos, rad = positions_and_radii(omega, concrete.ids)
-    volumes = 4 / 3 * math.pi * rad ** 3
+    volumes = 4 / 3 * math.pi * packing.power(rad, 3)
     surplus = float(np.sum(volumes)) - (1.0 - target) * region.volume
     order = np.argsort(-(pos[:, 2] + rad))
     removed = 0
