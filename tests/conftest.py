@@ -48,7 +48,7 @@ def m3_dataset(tmp_path):
 
 # Wall time of each long test module alone [s] (`./bin/extrudem test -p no:xdist --durations=0`, session 14's
 # machine; the next longest: test_report 466, test_diagnosis 268, under 120 the rest). Under
-# pytest-xdist (`extrudem test` runs a module per process on every core) the longest modules start first, so that
+# pytest-xdist (`EXTRUDEM_TEST_PARALLEL=1 extrudem test`: a module per process on every core) the longest modules start first, so that
 # no long one starts last while the other cores are idle (longest processing time first).
 MODULE_SECONDS = {"test_hidden_effects.py": 1851}
 

@@ -178,9 +178,10 @@ def _print_plan(command, rows, args, then=""):
 
 
 def _test_processes(pytest_args):
-    """pytest-xdist's options that run the suite on every core, a test module per process (its module-scoped
-    runs stay in one process), unless the caller chose (-n, -p no:xdist) or xdist is missing."""
-    if os.environ.get("EXTRUDEM_TEST_PARALLEL") != "1":  # off by default until session 14's xdist failure is found
+    """With EXTRUDEM_TEST_PARALLEL=1, pytest-xdist's options that run the suite on every core, a test module per
+    process (its module-scoped runs stay in one process), unless the caller chose (-n, -p no:xdist) or xdist is
+    missing. Off by default until the failure of session 14's fresh-clone xdist run is found."""
+    if os.environ.get("EXTRUDEM_TEST_PARALLEL") != "1":
         return []
     if any(a == "-n" or a.startswith(("-n", "--numprocesses", "--dist")) or a == "no:xdist" for a in pytest_args):
         return []
