@@ -23,6 +23,7 @@ def test_residuals_relative_errors_and_uncertainty(tmp_path):
     m1, m2 = t.iloc[0], t.iloc[1]
     assert m1.residual == pytest.approx(0.023)
     assert m1.relative_error == pytest.approx(0.023 / 0.140)  # the paper's 16 %, here against 140 mm
+    assert round(m1.error_as_paper, 3) == 0.141  # as the paper states it, Sec. 4.2: |163 - 140| / 163 = 14.1 %
     assert m1.residual_over_uncertainty == pytest.approx(2.3)
     assert bool(m1.fails) is True               # 23 mm off with 10 mm uncertainty
     assert math.isnan(m2.residual_over_uncertainty)

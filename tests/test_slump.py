@@ -18,6 +18,14 @@ def run(O, factor):
     return handle, slump.run(O, handle)
 
 
+def full_to_the_top(fill_height, concrete):
+    """The cone full: the top particle's centre at the rim or below it within 2 cm (a rough surface of coarse
+    particles), its top up to a radius above it, plus 1 % of the height for the rebound of shells that a
+    lightened specimen (scene.reweigh) squeezes less (0.2 mm in the first run, factor 0.25)."""
+    r_max = float(max(concrete.sizes.outer_radii))
+    return slump.CONE["height"] - 0.02 <= fill_height <= 1.01 * slump.CONE["height"] + r_max
+
+
 def test_slump_falls_as_the_yield_stress_rises_and_mass_is_conserved(O):
     slumps = []
     flows = []
@@ -25,24 +33,29 @@ def test_slump_falls_as_the_yield_stress_rises_and_mass_is_conserved(O):
         handle, r = run(O, factor)
         assert r["mass_after_kg"] == pytest.approx(r["mass_before_kg"], rel=1e-12)
         assert len(handle.forces_before_lift) > r["particles"]
-        # porosity at the target (PFC's definition, within one particle), and so the specimen
-        # weighs what the mix's concrete filling the cone weighs (bulk density x cone volume)
+        # porosity at the target (PFC's definition, within one particle) or, packed denser, lightened to it:
+        # either way the specimen weighs what the mix's concrete filling the cone weighs (bulk density x cone
+        # volume) and fills the cone to its top (centres at most at the rim, a particle up to its radius above)
         one = 4 / 3 * math.pi * float(max(handle.concrete.sizes.outer_radii)) ** 3 / handle.region.volume
-        assert r["porosity_reached"] and r["pfc_porosity"] == pytest.approx(0.1, abs=0.005), (factor, r)
+        if r["density_scaling"] == 1:
+            assert r["porosity_reached"] and r["pfc_porosity"] == pytest.approx(0.1, abs=0.005), (factor, r)
+        else:
+            assert r["pfc_porosity"] < 0.1 and r["density_scaling"] == pytest.approx(0.9 / (1 - r["pfc_porosity"]))
         cone_mass = mix.get_mix("M1").density * handle.region.volume
         assert r["mass_before_kg"] == pytest.approx(cone_mass, rel=0.005 / 0.9 + one)
-        if r["particles_removed"] == 0:  # full to the top
-            assert r["fill_height_m"] == pytest.approx(slump.CONE["height"], abs=0.02)
-        else:  # packed denser than the target (a weak paste rearranges under its weight): the top lies lower
-            assert factor < 1 and r["fill_height_m"] < slump.CONE["height"] - 0.01, (factor, r)
+        assert full_to_the_top(r["fill_height_m"], handle.concrete), (factor, r)
         assert 0 < r["porosity"] < 0.3
         h = r["history"]  # during the lift: starts from the filled cone, ends when the cone is off
-        assert h["time_s"][0] == 0 and h["slump_m"][0] == pytest.approx(0.0, abs=1e-9)
+        # ASTM C143: the slump is read from the cone's top, 300 mm, not from the specimen's
+        assert h["time_s"][0] == 0 and h["slump_m"][0] == pytest.approx(slump.CONE["height"] - r["fill_height_m"],
+                                                                        abs=1e-9)
         assert h["slump_flow_m"][0] <= slump.CONE["bottom_diameter"] + 1e-9
         assert all(b > a for a, b in zip(h["time_s"], h["time_s"][1:])) and h["time_s"][-1] >= slump.LIFT_TIME
         slumps.append(r["slump_m"])
         flows.append(r["slump_flow_m"])
-        assert 0 < r["slump_m"] < slump.CONE["height"]
+        # read from the rim (ASTM C143): a paste that stands reads its top particle's height above the rim, negative
+        assert -(0.01 * slump.CONE["height"] + float(max(handle.concrete.sizes.outer_radii))) < r["slump_m"] \
+            < slump.CONE["height"]
         assert r["slump_flow_m"] > slump.CONE["bottom_diameter"] * 0.9
     assert slumps[0] > slumps[1] > slumps[2], slumps
     assert flows[0] > flows[1] > flows[2], flows
@@ -54,3 +67,37 @@ def test_bad_preset_and_mix_are_rejected_before_building(O):
     with pytest.raises(ValueError, match=r"mix='M7'"):
         slump.build(O, "M7", "test")
     assert len(O.bodies) == 0
+
+
+def test_a_paste_that_squeezes_still_fills_the_cone_and_weighs_the_concrete(O):
+    """The starting F_max,comp (factor 1, the von Mises value) is weak enough at `test` that the cone's weight
+    squeezes the shells below the target porosity (chosen so: with it the old rule removed 111 particles and
+    left a 218 mm specimen, docs/scenarios.md). The cone must stay full, the specimen weigh the concrete of the
+    cone, and the lightened particles be a scene of their own: time step and contact damping from their masses."""
+    import yade
+    O.reset()
+    handle = slump.build(O, "M1", "test", seed=1, comp_factor=1.0)
+    c = handle.concrete
+    assert c.density_scaling < 1 and c.pfc_porosity < 0.1 - 0.005, (c.density_scaling, c.pfc_porosity)
+    assert c.density_scaling == pytest.approx(0.9 / (1 - c.pfc_porosity), rel=1e-12)
+    assert full_to_the_top(c.fill_height, c)
+    assert c.mass(O) == pytest.approx(mix.get_mix("M1").density * slump.CONE_VOLUME, rel=1e-9)
+    bodies = [O.bodies[i] for i in c.ids]
+    for b in bodies:  # every particle of the one (scaled) density; inertia of a solid sphere
+        volume = 4 / 3 * math.pi * b.shape.radius ** 3
+        assert b.state.mass == pytest.approx(c.material.density * volume, rel=1e-12)
+        assert b.state.inertia[0] == pytest.approx(0.4 * b.state.mass * b.shape.radius ** 2, rel=1e-12)
+    # the particle density is the concrete's over (1 - n) at the porosity n reached, and the time step is that of
+    # the grading's smallest particle at this density
+    assert c.material.density == pytest.approx(mix.get_mix("M1").density / (1 - c.pfc_porosity), rel=1e-12)
+    smallest = float(min(c.sizes.diameters)) / 2 + c.material.shellThickness
+    mass = c.material.density * 4 / 3 * math.pi * smallest ** 3
+    assert O.dt == pytest.approx(hcss.TIME_STEP_SAFETY * math.sqrt(mass / c.material.coreKn), rel=1e-9)
+    beta = c.material.normalDampingRatio
+    checked = 0
+    for i in O.interactions:
+        if isinstance(i.phys, yade.HcssPhys) and not i.phys.wallContact:
+            m1, m2 = O.bodies[i.id1].state.mass, O.bodies[i.id2].state.mass
+            assert i.phys.normalDamping == pytest.approx(2 * beta * math.sqrt(m1 * m2 / (m1 + m2) * i.phys.kn), rel=1e-9)
+            checked += 1
+    assert checked > len(c.ids)

@@ -1,7 +1,8 @@
 """Model against measurements: one row per observation, then summaries (plain Python, pandas).
 
 For every observation: the prediction, the measurement, the residual (prediction - measurement),
-the relative error |residual| / |measurement|, and the residual over the uncertainty (NaN when the
+the relative error |residual| / |measurement|, the error as the paper states its own, |residual| / |prediction|
+(its M1 slump: |163 - 140| / 163 = 14.1 %), and the residual over the uncertainty (NaN when the
 uncertainty is not stated). A bound ("lower": the quantity exceeds the value; "upper": it stays below)
 is met with residual 0, else the residual is the distance to the bound. Clogging is a 0/1 flag: the
 residual is the difference of the flags. ``fails`` marks |residual| > uncertainty, or, where the
@@ -38,10 +39,11 @@ def compare(observations, predict, tolerance=0.1):
         p, note = p if isinstance(p, tuple) else (p, "")
         r = math.nan if p is None else residual(p, o)
         rel = abs(r) / abs(o.value) if o.value != 0 else abs(r)  # a 0 flag (clogging): the absolute error
+        of_prediction = math.nan if p is None else (abs(r) / abs(p) if p != 0 else abs(r))
         z = r / o.uncertainty if (o.uncertainty == o.uncertainty and o.uncertainty > 0) else math.nan
         fails = (abs(r) > o.uncertainty) if z == z else (rel > tolerance)
         rows.append(dict(zip(KEY, key(o)), bound=o.bound, measured=o.value, predicted=math.nan if p is None else p,
-                         residual=r, relative_error=rel, residual_over_uncertainty=z,
+                         residual=r, relative_error=rel, error_as_paper=of_prediction, residual_over_uncertainty=z,
                          fails=bool(fails) if r == r else None, provenance=o.provenance, uncertainty=o.uncertainty,
                          model_note=note))
     return pd.DataFrame(rows)

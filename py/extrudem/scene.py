@@ -19,8 +19,8 @@ class Concrete:
     porosity: float = float("nan")       # true void fraction in the bulk
     pfc_porosity: float = float("nan")   # 1 - particle volume / container volume (scene.pfc_porosity)
     rounds: int = 0
-    removed: int = 0                     # particles removed to bring pfc_porosity to the target
     added: int = 0                       # particles inserted to bring pfc_porosity to the target
+    density_scaling: float = 1.0         # particle density over the material's first one (scene.reweigh)
     fill_height: float = float("nan")    # top of the settled material [m] (highest z + r)
     porosity_reached: bool = False       # |pfc_porosity - target| <= POROSITY_TOLERANCE
     packing: dict = None                 # where fill() is while it runs (resumable; extrudem.checkpoint)
@@ -139,7 +139,7 @@ def pack(omega, concrete, region, watchdog, settings, seed=1, extension=3.0, kee
     packing is under way (a resumed checkpoint) continues it in the loaded scene."""
     if concrete.packing is None:
         omega.engines, _ = hcss.engines(damping=0.3)
-        omega.dt = hcss.critical_timestep(concrete.material, float(min(concrete.sizes.diameters)) / 2)
+        omega.dt = time_step(concrete)
     fill(omega, concrete, region, watchdog, settings["tolerance"], settings["fill_time"], extension=extension, seed=seed,
          keep=keep)
     omega.engines[-1].damping = 0.0
@@ -185,8 +185,8 @@ def fill(omega, concrete, region, watchdog, tolerance, max_time_per_round, exten
 
     Rounds of RSA in the space above the settled material, drawing sizes from the grading sample,
     each followed by settling (to ROUND_TOLERANCE at most strict), until the settled material reaches the top;
-    then the particles whose centres lie above the top are removed, the porosity is adjusted and the specimen
-    settles to ``tolerance``. Walls must be in the scene. Sets concrete.ids,
+    then the particles whose centres lie above the top are removed, the porosity is adjusted (adjust_porosity:
+    the container stays full) and the specimen settles to ``tolerance``. Walls must be in the scene. Sets concrete.ids,
     concrete.porosity (true void fraction in the bulk, one particle diameter away from the
     walls and the top) and concrete.rounds.
 
@@ -267,8 +267,11 @@ def adjust_porosity(omega, concrete, region, target, watchdog, tolerance, max_ti
       their neighbours' by up to 1.5 shell thicknesses, 0.1 more each round up to 1.9 (cores stay
       apart), under a lid at the container's top, then settled; the lid is removed. Up to
       ``rounds`` rounds, until within ``tolerance_porosity`` (default POROSITY_TOLERANCE).
-    * Too dense (weak shells squeezed by the weight): the surplus is removed, highest first; the
-      material's top then lies below the container's (concrete.fill_height says where).
+    * Too dense (weak shells squeezed by the weight): no full container can be at the target, so the
+      porosity gives way, not the specimen (a departure from the paper's "removing particles", which
+      shortened the specimen: docs/scenarios.md). Every particle stays and all are lightened alike
+      (reweigh) to the density rho / (1 - n) of the porosity n they reached, so the specimen still
+      weighs what the mix's concrete filling the container weighs, and fills it to the top.
 
     Resumable as fill() is: its round, generator and the settling under way are in ``concrete.packing``.
     """
@@ -307,19 +310,32 @@ def adjust_porosity(omega, concrete, region, target, watchdog, tolerance, max_ti
         omega.bodies.erase(p["lid"])
         p.update(adjust_round=k + 1, until=None)
     pos, rad = positions_and_radii(omega, concrete.ids)
-    volumes = 4 / 3 * math.pi * packing.power(rad, 3)
-    surplus = float(np.sum(volumes)) - (1.0 - target) * region.volume
-    order = np.argsort(-(pos[:, 2] + rad))
-    removed = 0
-    for k in order:
-        if surplus < 0.5 * volumes[k]:
-            break
-        omega.bodies.erase(concrete.ids[k])
-        surplus -= volumes[k]
-        removed += 1
-    gone = set(int(concrete.ids[k]) for k in order[:removed])
-    concrete.ids = [i for i in concrete.ids if i not in gone]
-    concrete.removed = removed
+    held = float(np.sum(4 / 3 * math.pi * packing.power(rad, 3)))  # [m3], overlaps counted
+    if held > (1.0 - target) * region.volume:
+        reweigh(omega, concrete, (1.0 - target) * region.volume / held)
+
+
+def reweigh(omega, concrete, factor):
+    """Every particle's mass and moment of inertia times ``factor``, the viscous damping of their contacts
+    times sqrt(factor) (c = 2 beta sqrt(m* k), and every m* scales with the factor, also at a wall), the
+    material's density with them, and the time step from it (critical_timestep): the scene is then the one
+    that particles of that density would have made."""
+    import yade
+    for i in concrete.ids:
+        state = omega.bodies[i].state
+        state.mass *= factor
+        state.inertia = state.inertia * factor
+    for contact in omega.interactions:
+        if isinstance(contact.phys, yade.HcssPhys):
+            contact.phys.normalDamping *= math.sqrt(factor)
+    concrete.material.density *= factor
+    concrete.density_scaling *= factor
+    omega.dt = time_step(concrete)
+
+
+def time_step(concrete):
+    """The stable step [s] of the concrete's lightest particle (hcss.critical_timestep)."""
+    return hcss.critical_timestep(concrete.material, float(min(concrete.sizes.diameters)) / 2)
 
 
 def positions_and_radii(omega, ids):

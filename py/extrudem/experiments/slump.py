@@ -3,9 +3,10 @@
 ``build()`` adds the base, the cone and the concrete to YADE's ``O`` and returns a handle;
 ``run()`` lifts the cone, lets the concrete flow and returns the measurements (SI units):
 
-* slump [m]: height of the specimen before lifting (its top, max of z + r: the cone's 300 mm, or
-  less when the porosity adjustment removed particles, see scene.adjust_porosity) minus the
-  highest point of the slumped concrete;
+* slump [m]: as ASTM C143 measures it, the cone's height (300 mm) minus the highest point of the
+  concrete (max of z + r). The specimen fills the cone to its top (scene.adjust_porosity), its particles'
+  centres at most at 300 mm, so before the lift a particle may stand up to its radius above the rim and the
+  slump read then is that much below zero;
 * slump flow [m]: mean of the spread's diameters along x and y, each taken between the 0.5th and
   99.5th percentiles of the particles' outer extents (so that one stray particle does not count);
 * the normal contact forces against height in the filled cone before lifting, for the calibration;
@@ -97,7 +98,7 @@ def shape(omega, concrete):
     top = float(np.max(pos[:, 2] + rad))
     diameters = [float(np.percentile(pos[:, axis] + rad, 99.5) - np.percentile(pos[:, axis] - rad, 0.5))
                  for axis in (0, 1)]
-    return concrete.fill_height - top, float(np.mean(diameters)), diameters
+    return CONE["height"] - top, float(np.mean(diameters)), diameters
 
 
 def contact_forces_by_height(omega):
@@ -157,13 +158,12 @@ def run(omega, handle, watchdog=None, effects=None, checkpoint=None):
         "pfc_porosity": c.pfc_porosity,
         "porosity_target": c.sizes.porosity,
         "porosity_reached": c.porosity_reached,
-        "particles_removed": c.removed,
         "shell_thickness_m": c.sizes.shell_thickness,
         "scale": c.sizes.scale,
         "unbalanced_force": float(unbalanced),
         "max_inertial_number": inertial,
         "regime": "quasi-static" if inertial < 1e-3 else ("dense flow" if inertial < 0.1 else "collisional"),
-        "density_scaling": 1.0,
+        "density_scaling": c.density_scaling,
         "simulated_time_s": omega.time,
         "steps": omega.iter,
         "time_step_s": omega.dt,
@@ -232,7 +232,9 @@ class SlumpTest(Experiment):
 
 
 def errors_beside_paper(experiment, ctx):
-    """Final slump and slump flow per mix: measured, ours, the paper's model, the continuum estimate [mm]."""
+    """Final slump and slump flow per mix: measured, ours, the paper's model, the continuum estimate [mm], each
+    error both ways: against the measurement, |sim - exp| / exp, and as the paper states its model's, |sim - exp| / sim
+    (Sec. 4.2: M1's slump 163 mm against 140 mm is 14.1 %)."""
     import pandas as pd
     rows = []
     ref = {(o.experiment, o.mix): o for o in ctx.reference}
@@ -240,12 +242,15 @@ def errors_beside_paper(experiment, ctx):
     for _, r in t[t.experiment.isin(experiment.observable_names) & t.time.isna()].iterrows():
         o = ref.get((r.experiment, r.mix))
         cont = experiment.continuum(r.experiment, ctx.mixes[r.mix])
+        paper_mm = 1e3 * o.value if o is not None and o.value == o.value else math.nan
         rows.append({"experiment": r.experiment, "mix": r.mix, "measured_mm": 1e3 * r.measured,
-                     "ours_mm": 1e3 * r.predicted, "our_relative_error": r.relative_error,
-                     "paper_model_mm": 1e3 * o.value if o is not None and o.value == o.value else math.nan,
-                     "paper_model_relative_error": o.relative_error if o is not None else math.nan,
+                     "ours_mm": 1e3 * r.predicted, "our_error_as_paper": r.error_as_paper,
+                     "paper_model_error_as_stated": o.relative_error if o is not None else math.nan,
+                     "our_error_of_measured": r.relative_error,
+                     "paper_model_error_of_measured": abs(paper_mm - 1e3 * r.measured) / (1e3 * r.measured),
+                     "paper_model_mm": paper_mm,
                      "continuum_mm": 1e3 * cont,
-                     "continuum_relative_error": abs(cont - r.measured) / r.measured})
+                     "continuum_error_of_measured": abs(cont - r.measured) / r.measured})
     return pd.DataFrame(rows)
 
 

@@ -183,6 +183,7 @@ def run(omega, handle, watchdog=None, effects=None):
         "angular_speed_rad_s": ANGULAR_SPEED, "torque_check_relative": worst,
         "particles": len(c.ids), "particles_removed_by_vane": handle.removed, "porosity": c.porosity,
         "pfc_porosity": c.pfc_porosity, "porosity_reached": c.porosity_reached, "fill_height_m": c.fill_height,
+        "density_scaling": c.density_scaling,
         "shell_thickness_m": c.sizes.shell_thickness, "scale": c.sizes.scale, "max_inertial_number": inertial,
         "time_step_s": omega.dt, "wall_time_s": time.time() - wall0,
     }
