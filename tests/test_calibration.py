@@ -64,19 +64,33 @@ def _yade(script, *args):
     assert done.returncode == 0, done.stdout[-800:] + done.stderr[-800:]
 
 
-def test_calibrated_force_is_stable_across_packing_seeds_and_the_slump_meets_table_2(tmp_path):
-    from extrudem.results import read_json
+@pytest.fixture(scope="module")
+def calibrated_m1(tmp_path_factory):
+    """M1 at `test`: seed 1 through `extrudem slump`, which calibrates (into s/calibration) and then runs the slump
+    test; seeds 2 and 3 calibrated only. Returns (the slump's result, the three calibration folders)."""
     import subprocess
     import sys
 
     from extrudem import runtime
-    # seed 1 through `extrudem slump`, which calibrates (into s/calibration) and then runs the slump test
+    from extrudem.results import read_json
+    tmp_path = tmp_path_factory.mktemp("calibrated")
     done = subprocess.run([sys.executable, "-m", "extrudem", "slump", "--mix", "M1", "--preset", "test", "--out",
                            tmp_path / "s"], capture_output=True, text=True, cwd=runtime.ROOT)
     assert done.returncode == 0, done.stdout[-800:] + done.stderr[-800:]
     folders = [tmp_path / "s" / "calibration", tmp_path / "c2", tmp_path / "c3"]  # seeds 1, 2, 3
     for seed, folder in zip((2, 3), folders[1:]):
         _yade("calibrate.py", "--mix", "M1", "--preset", "test", "--seed", seed, "--out", folder)
+    return read_json(tmp_path / "s" / "slump.json"), folders
+
+
+def error_as_paper(simulated, measured):
+    """The paper's relative error, |sim - exp| / sim (Sec. 4.2: M1's slump |163 - 140| / 163 = 14.1 %)."""
+    return abs(simulated - measured) / simulated
+
+
+def test_calibrated_force_is_stable_across_packing_seeds_and_the_slump_meets_table_2(calibrated_m1):
+    from extrudem.results import read_json
+    s, folders = calibrated_m1
     forces = []
     for folder in folders:
         c = read_json(folder / "calibration.json")
@@ -85,7 +99,6 @@ def test_calibrated_force_is_stable_across_packing_seeds_and_the_slump_meets_tab
     median = sorted(forces)[1]
     # stated tolerance: every seed within 25 % of the median (a coarse x4 packing, ~450 particles)
     assert all(abs(f / median - 1) <= 0.25 for f in forces), forces
-    s = read_json(tmp_path / "s" / "slump.json")
     assert s["comp_factor"] == read_json(folders[0] / "calibration.json")["comp_factor"]
     # Table 2, M1: slump 140 mm. Tolerance of the coarse test preset: 25 % (the paper's own model: 14.1 %)
     assert s["slump_m"] == pytest.approx(0.140, rel=0.25)
@@ -98,3 +111,18 @@ def test_calibrated_force_is_stable_across_packing_seeds_and_the_slump_meets_tab
     narrowest = continuum.slump(m.rheology.static_yield_stress, m.density)[1]
     widest = continuum.slump(m.rheology.dynamic_yield_stress, m.density)[1]
     assert narrowest <= s["slump_flow_m"] <= widest, (narrowest, s["slump_flow_m"], widest)
+
+
+def test_the_slump_is_table_2_s_within_the_paper_s_own_error(calibrated_m1):
+    """Table 2, M1: slump 140 mm; the paper's model is 14.1 % off (its convention, Sec. 4.2). Chosen before the run:
+    the same band for ours, at `test` (a coarse x4 packing: a hint, not the paper's resolution)."""
+    s, _ = calibrated_m1
+    assert error_as_paper(s["slump_m"], 0.140) <= 0.141, s["slump_m"]
+
+
+@pytest.mark.xfail(strict=True, reason="measured at 77fffdb (test, seed 1, factor 13.69): slump flow 369 mm, 37.7 % "
+                   "off as the paper counts (|369 - 230| / 369; the paper's model 3.4 %); issue 15: the spread is ours")
+def test_the_slump_flow_is_table_2_s_within_the_paper_s_own_error(calibrated_m1):
+    """Table 2, M1: slump flow 230 mm; the paper's model is 3.4 % off (238 mm)."""
+    s, _ = calibrated_m1
+    assert error_as_paper(s["slump_flow_m"], 0.230) <= 0.034, s["slump_flow_m"]
