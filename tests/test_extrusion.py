@@ -69,3 +69,18 @@ def test_scenario_script_writes_results_and_vtk_for_paraview(tmp_path):
     reader.SetFileName(str(spheres[-1]))
     reader.Update()
     assert reader.GetOutput().GetNumberOfPoints() == result["particles"]
+
+
+def test_an_observation_after_the_run_s_end_is_not_predicted():
+    """The force at 15 s of a 2 s run is unknown: the run may still be compacting its column (docs/comparison.md).
+    Inside the run the load cell's samples are interpolated."""
+    import math
+
+    from extrudem.data import Observation
+    from extrudem.experiments.extrusion import EXPERIMENT
+    run = {"time_s": [0.1, 1.0, 2.0], "piston_force_N": [1.0, 50.0, 150.0], "extruded_mass_kg": [0.0, 0.01, 0.03]}
+    late = Observation("extrusion_force", "M1", 0.015, 15.0, 175.2, math.nan, "", "", "")
+    value, note = EXPERIMENT.predict(late, run)
+    assert value is None and "ends at 2.0 s" in note
+    inside = Observation("extrusion_force", "M1", 0.015, 1.5, 100.0, math.nan, "", "", "")
+    assert EXPERIMENT.predict(inside, run) == (pytest.approx(100.0), "")

@@ -240,8 +240,9 @@ class ExtrusionTest(Experiment):
         if math.isnan(o.time):
             return float(np.max(series)), "largest over the run"
         end = r["time_s"][-1]
-        return value_at(r["time_s"], series, o.time), (f"extrapolated: the run ends at {end:.1f} s"
-                                                       if o.time > end + 1e-9 else "")
+        if o.time > end + 1e-9:  # never extrapolated: the run's last force is no steady state (docs/comparison.md)
+            return None, f"the run ends at {end:.1f} s, before {o.time:g} s: a longer run (preset) is needed"
+        return value_at(r["time_s"], series, o.time), ""
 
     def continuum(self, name, mix, time=math.nan, nozzle=math.nan, piston_speed=PISTON_SPEED):
         """Benbow-Bridgwater's steady piston force (extrudem.continuum.extrusion_force) for the force."""
