@@ -137,21 +137,47 @@ def run(omega, handle, watchdog=None, effects=None, checkpoint=None):
         mass = np.array([omega.bodies[i].state.mass for i in c.ids])
         handle.samples.append((omega.time - t0, float(np.mean(reads)),
                                float(mass[pos[:, 2] < 0].sum())))
+        p.setdefault("nozzle_load", []).append(nozzle_load(omega, handle))
         checkpoint.keep(omega, handle)
     inertial = p["inertial"]
     t, force, extruded = map(np.array, zip(*handle.samples))
     verdict = clogging(t, force, extruded, c.mix.density, s["piston_speed"])
+    load = p.get("nozzle_load", [])
     filament = filament_geometry(omega, c.ids)
     return {
         "outlet_diameter_m": handle.outlet_diameter,
         "ratio_a": handle.outlet_diameter / (D_MAX_MM * 1e-3),
         "time_s": t.tolist(), "piston_force_N": force.tolist(), "extruded_mass_kg": extruded.tolist(),
         "clogged": verdict["clogged"], "clogging": verdict, **filament,
+        "nozzle_core_load_share": [x[0] for x in load], "nozzle_contacts": [x[1] for x in load],
+        "nozzle_core_contacts": [x[2] for x in load],
         "particles": len(c.ids), "porosity": c.porosity, "pfc_porosity": c.pfc_porosity,
         "porosity_reached": c.porosity_reached, "fill_height_m": c.fill_height, "shell_thickness_m": c.sizes.shell_thickness,
         "max_inertial_number": inertial, "density_scaling": c.density_scaling,
         "time_step_s": omega.dt, "wall_time_s": checkpoint.wall_time(),
     }
+
+
+def nozzle_load(omega, handle):
+    """How the nozzle's cone carries its load now: (share of the normal contact force carried by contacts whose
+    cores touch, the shells between them squeezed through (overlap >= the contact's coreOverlap), [-]; the
+    contacts; those of them). Contacts at a wall count, so an arch's abutments do. A jam carries the piston's
+    load on the aggregate skeleton, a flow on the paste; this is what tells the two apart beside the outflow."""
+    import yade
+    z_cone = BARREL_DIAMETER / 2 - handle.outlet_diameter / 2
+    total = cores = 0.0
+    n = n_cores = 0
+    for contact in omega.interactions:
+        phys = contact.phys
+        if not isinstance(phys, yade.HcssPhys) or not 0.0 <= contact.geom.contactPoint[2] <= z_cone:
+            continue
+        f = phys.normalForce.norm()
+        total += f
+        n += 1
+        if phys.prevOverlap >= phys.coreOverlap:
+            cores += f
+            n_cores += 1
+    return (cores / total if total > 0 else 0.0), n, n_cores
 
 
 def filament_geometry(omega, ids):
