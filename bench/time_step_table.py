@@ -1,9 +1,10 @@
-# The tables of docs/performance.md and docs/contact-law.md from bench/time_step.py's --json files: per setting
-# the mean and standard deviation over the packings, and Welch's t of each observable against the reference
-# setting (plain Python 3; runs that blew up are left out, bench/time_step.py printed them).
+# The tables of docs/performance.md and docs/contact-law.md from bench/time_step.py's and bench/sensitivity.py's
+# --json files: per setting the mean and standard deviation over the packings, and Welch's t of each observable
+# against the reference setting (plain Python 3; runs that blew up are left out, the benches printed them).
 #
 #   python3 bench/time_step_table.py --reference 0.2 slump.json ext15-*.json            # safety, same core ratio
 #   python3 bench/time_step_table.py --vary core_ratio --reference 10 core-*.json       # core ratio, same safety
+#   python3 bench/time_step_table.py --vary setting --reference defaults sens-*.json    # bench/sensitivity.py
 import argparse
 import json
 import math
@@ -11,23 +12,32 @@ import statistics
 
 parser = argparse.ArgumentParser(prog="time_step_table.py")
 parser.add_argument("files", nargs="+")
-parser.add_argument("--vary", choices=("safety", "core_ratio"), default="safety",
-                    help="the setting compared; the other one is held")
-parser.add_argument("--reference", type=float, default=0.2, help="the value of --vary the others are compared with")
+parser.add_argument("--vary", choices=("safety", "core_ratio", "setting"), default="safety",
+                    help="the setting compared; any other one is held")
+parser.add_argument("--reference", default="0.2", help="the value of --vary the others are compared with")
 args = parser.parse_args()
 
 rows = [r for f in args.files for r in json.load(open(f)) if "blew_up" not in r]
-skip = {"safety", "core_ratio", "seed", "dt_s", "steps", "wall_s", "particles", "clogged"}
+HELD = ("safety", "core_ratio", "setting")
+skip = {*HELD, "seed", "dt_s", "steps", "wall_s", "particles", "clogged"}
 keys = [k for k in rows[0] if k not in skip]
 
 
+def setting_of(r):
+    return tuple(r.get(k) for k in HELD)
+
+
+def reference_of(setting):
+    value = args.reference if args.vary == "setting" else float(args.reference)
+    return tuple(value if k == args.vary else v for k, v in zip(HELD, setting))
+
+
 def values(setting, key):
-    return [r[key] for r in rows if (r["core_ratio"], r["safety"]) == setting and r.get(key) is not None]
+    return [r[key] for r in rows if setting_of(r) == setting and r.get(key) is not None]
 
 
-for core_ratio, safety in sorted({(r["core_ratio"], r["safety"]) for r in rows}):
-    setting = (core_ratio, safety)
-    reference = (core_ratio, args.reference) if args.vary == "safety" else (args.reference, safety)
+for setting in sorted({setting_of(r) for r in rows}, key=str):
+    reference = reference_of(setting)
     n = len(values(setting, "wall_s"))
     cells = []
     for k in keys:
@@ -39,6 +49,7 @@ for core_ratio, safety in sorted({(r["core_ratio"], r["safety"]) for r in rows})
         cells.append(text)
     wall = statistics.mean(values(setting, "wall_s"))
     steps = statistics.mean(values(setting, "steps"))
-    clogged = sum(1 for r in rows if (r["core_ratio"], r["safety"]) == setting and r.get("clogged"))
-    print(f"core ratio {core_ratio:g}, safety {safety:g}: {n} packings, {steps:.0f} steps, wall {wall:.1f} s, "
-          f"clogged {clogged}/{n}; " + "; ".join(cells))
+    clogged = sum(1 for r in rows if setting_of(r) == setting and r.get("clogged"))
+    name = ", ".join(f"{k.replace('_', ' ')} {v:g}" if isinstance(v, float) else f"{k} {v}"
+                     for k, v in zip(HELD, setting) if v is not None)
+    print(f"{name}: {n} packings, {steps:.0f} steps, wall {wall:.1f} s, clogged {clogged}/{n}; " + "; ".join(cells))

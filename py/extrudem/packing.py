@@ -31,6 +31,11 @@ def power(a, exponent):
     return np.fromiter((math.pow(x, exponent) for x in a.ravel()), float, a.size).reshape(a.shape)
 
 
+def sphere_volume(r):
+    """4/3 pi r^3 [m3] of a radius or an array of them, by ``power`` (the same on every machine)."""
+    return 4 / 3 * math.pi * power(r, 3)
+
+
 @dataclass(frozen=True)
 class Frustum:
     """Axisymmetric frustum about the z axis through (x0, y0): radius r_bottom at z_bottom, r_top at z_top."""

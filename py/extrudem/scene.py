@@ -250,7 +250,7 @@ def pfc_porosity(region, pos, rad):
     """PFC's porosity of the filled container: 1 - (volume of its particles, overlaps not removed) /
     container volume. All the specimen's particles count, also those whose centres sit a little
     outside a wall they press into."""
-    return 1.0 - float(np.sum(4 / 3 * math.pi * packing.power(rad, 3))) / region.volume
+    return 1.0 - float(np.sum(packing.sphere_volume(rad))) / region.volume
 
 
 POROSITY_TOLERANCE = 0.005  # |PFC porosity - target| accepted after the adjustment
@@ -286,15 +286,15 @@ def adjust_porosity(omega, concrete, region, target, watchdog, tolerance, max_ti
         k = p["adjust_round"]
         if p["until"] is None:  # the next round's insertion
             pos, rad = positions_and_radii(omega, concrete.ids)
-            volumes = 4 / 3 * math.pi * packing.power(rad, 3)
+            volumes = packing.sphere_volume(rad)
             surplus = float(np.sum(volumes)) - (1.0 - target) * region.volume
             if surplus >= -tolerance_porosity * region.volume:
                 break
             draw, need = [], -surplus
-            while need > 0.5 * 4 / 3 * math.pi * pool.min() ** 3:
+            while need > 0.5 * packing.sphere_volume(float(pool.min())):
                 r = float(pool[p["rng"].integers(len(pool))])
                 draw.append(r)
-                need -= 4 / 3 * math.pi * r ** 3
+                need -= packing.sphere_volume(r)
             if not draw:
                 break
             centres, placed = packing.rsa(region, draw, existing=(pos, rad), seed=seed + 100 + k,
@@ -310,7 +310,7 @@ def adjust_porosity(omega, concrete, region, target, watchdog, tolerance, max_ti
         omega.bodies.erase(p["lid"])
         p.update(adjust_round=k + 1, until=None)
     pos, rad = positions_and_radii(omega, concrete.ids)
-    held = float(np.sum(4 / 3 * math.pi * packing.power(rad, 3)))  # [m3], overlaps counted
+    held = float(np.sum(packing.sphere_volume(rad)))  # [m3], overlaps counted
     if held > (1.0 - target) * region.volume:
         reweigh(omega, concrete, (1.0 - target) * region.volume / held)
 
