@@ -58,3 +58,24 @@ def test_a_slump_at_a_time_is_read_from_the_run_history():
     assert at("slump", 2.0)[0] is None
     old = study.predictor(study.Results({"slump": {("M3",): {"slump_m": 0.15}}}, {}))
     assert old(Observation("slump", "M3", math.nan, 0.5, 0.1, math.nan, "", "", ""))[0] is None
+
+
+def test_over_packings_compares_the_mean_and_carries_the_scatter(tmp_path):
+    o = load(tmp_path, obs("slump", 140, "mm"), obs("clogging", 1, "flag", nozzle=15), obs("slump", 150, "mm", mix="M2"))
+    by_seed = {1: {"M1": 0.150, "M2": None, "clog": 1.0}, 2: {"M1": 0.160, "M2": 0.150, "clog": 0.0},
+               3: {"M1": 0.170, "M2": 0.154, "clog": 1.0}}
+
+    def predictor(seed):
+        values = by_seed[seed]
+        return lambda ob: (values["clog"] if ob.experiment == "clogging" else values[ob.mix], "")
+    t = compare.over_packings(o, {s: predictor(s) for s in by_seed})
+    slump, clog, m2 = t.iloc[0], t.iloc[1], t.iloc[2]
+    assert slump.predicted == pytest.approx(0.160) and slump.predicted_sd == pytest.approx(0.010)  # 150, 160, 170 mm
+    assert (slump.predicted_min, slump.predicted_max, slump.packings) == (pytest.approx(0.150), pytest.approx(0.170), 3)
+    assert slump.error_as_paper == pytest.approx(0.020 / 0.160)  # the mean's error, as the paper counts it
+    assert slump.packings_failing == 2  # 150 mm is 7 % off (inside the 10 % tolerance), 160 and 170 mm are not
+    assert list(t.columns[-3:]) == ["predicted_seed1", "predicted_seed2", "predicted_seed3"]
+    assert clog.predicted == pytest.approx(2 / 3) and bool(clog.fails)  # one packing of three did not clog
+    assert m2.packings == 2 and m2.predicted == pytest.approx(0.152)  # seed 1 has no value: the mean of two
+    one = compare.over_packings(o, {1: predictor(1)})
+    assert math.isnan(one.iloc[0].predicted_sd) and one.iloc[2].packings == 0 and math.isnan(one.iloc[2].predicted)

@@ -83,3 +83,18 @@ def test_compare_killed_mid_run_resumes_and_repeats_nothing(tmp_path, m3_dataset
                               "test", "--out", str(out), "--extra-nozzles", "none", "--dry-run"],
                              capture_output=True, text=True, timeout=120).stdout
     assert "extrudem compare --dry-run: 2 runs, 2 done, 0 to run" in planned
+
+
+def test_compare_over_packings_plans_every_seed_and_refuses_a_bad_list(m3_dataset, tmp_path):
+    from extrudem import runtime
+    command = [str(runtime.ROOT / "bin" / "extrudem"), "compare", "--data", str(m3_dataset), "--preset", "test",
+               "--out", str(tmp_path / "out"), "--extra-nozzles", "none", "--dry-run"]
+    planned = subprocess.run(command + ["--seeds", "1-3"], capture_output=True, text=True, timeout=120)
+    assert planned.returncode == 0, planned.stdout + planned.stderr
+    assert "extrudem compare --dry-run: 6 runs, 0 done, 6 to run" in planned.stdout  # a calibration, an extrusion
+    for seed in (1, 2, 3):
+        assert planned.stdout.count(f"test-seed{seed}-") == 2, planned.stdout
+    for bad in ("1", "2,2", "0-2", "a,b"):
+        refused = subprocess.run(command + ["--seeds", bad], capture_output=True, text=True, timeout=120)
+        assert refused.returncode == 2 and f"--seeds={bad!r}" in refused.stderr, (bad, refused.stderr)
+    assert not (tmp_path / "out").exists()

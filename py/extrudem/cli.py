@@ -89,8 +89,9 @@ def cmd_compare(args):
         extra = () if args.extra_nozzles.strip() in ("", "none") else tuple(
             int(x) for x in args.extra_nozzles.split(","))
         model = study.Model(args.preset, args.seed, _effects(args.effect)[0], nozzles=extra)
+        seeds = _seeds(args.seeds) if args.seeds else None
         outcome = pipeline.compare(args.data, model, args.out, workers=args.workers, ledger_path=args.ledger,
-                                   runs=args.runs, scheduler=args.scheduler, dry_run=args.dry_run)
+                                   runs=args.runs, scheduler=args.scheduler, dry_run=args.dry_run, seeds=seeds)
     except (data.DataError, ParameterError) as e:
         print(f"extrudem compare: {e}", file=sys.stderr)
         return 2
@@ -98,9 +99,25 @@ def cmd_compare(args):
         return _print_plan("compare", outcome, args)
     table, page = outcome
     done = table.dropna(subset=["residual"])
-    print(f"{int(done.fails.sum())} of {len(done)} observations fail beyond their measurement uncertainty "
+    over = f", the mean over {len(seeds)} packings" if seeds else ""
+    print(f"{int(done.fails.sum())} of {len(done)} observations fail beyond their measurement uncertainty{over} "
           f"(a ledger beside a diagnosis counts the packing scatter too); report: {page}")
     return 0
+
+
+def _seeds(text):
+    """Packing seeds from "1,2,3" or "1-3": distinct integers >= 1, at least two."""
+    from .validate import ParameterError
+    seeds = []
+    try:
+        for part in text.split(","):
+            low, _, high = part.strip().partition("-")
+            seeds += list(range(int(low), int(high or low) + 1))
+    except ValueError:
+        raise ParameterError(f"--seeds={text!r}: must be packing seeds such as 1,2,3 or 1-3") from None
+    if len(seeds) < 2 or min(seeds) < 1 or len(set(seeds)) != len(seeds):
+        raise ParameterError(f"--seeds={text!r}: must be at least two distinct packing seeds >= 1, such as 1,2,3")
+    return seeds
 
 
 def cmd_synth(args):
@@ -273,6 +290,9 @@ def build_parser():
                    help="dataset folder: observations.csv, mixes.csv (default: the paper's, %(default)s)")
     _preset(s)
     s.add_argument("--seed", type=int, default=1, help="packing seed (default: %(default)s)")
+    s.add_argument("--seeds", default=None, metavar="LIST",
+                   help="several packings, e.g. 1,2,3 or 1-3: the mean over them is compared, with their scatter "
+                        "(replaces --seed)")
     s.add_argument("--effect", action="append", default=[], metavar="NAME=VALUE",
                    help="switch an effect on (repeatable; NAME.attribute=VALUE for another attribute)")
     s.add_argument("--workers", type=int, default=2, help="simultaneous runs (default: %(default)s, the cores)")

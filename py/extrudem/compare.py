@@ -55,3 +55,30 @@ def summary(table, by="experiment"):
     return done.groupby(by).agg(observations=("residual", "size"), failing=("fails", "sum"),
                                 mean_relative_error=("relative_error", "mean"),
                                 max_relative_error=("relative_error", "max")).reset_index()
+
+
+def over_packings(observations, predictions, tolerance=0.1):
+    """The comparison of the mean over packings: ``predictions`` {packing seed: predict(observation)} (as
+    ``compare`` takes one). The columns of ``compare`` for the mean prediction of each observation, plus its
+    standard deviation over the packings (n - 1; NaN for one), its range, the number of packings that predict it,
+    each packing's own value (``predicted_seed<N>``), and how many packings fail on their own. A clogging flag's
+    mean is the share of packings that clogged, so the mean fails unless they all agree with the measurement."""
+    import numpy as np
+    seeds = sorted(predictions)
+    per_seed = {s: compare(observations, predictions[s], tolerance) for s in seeds}
+    values = np.array([per_seed[s].predicted.to_numpy(float) for s in seeds])  # (packings, observations)
+    notes = [per_seed[seeds[0]].model_note[k] for k in range(len(observations))]
+    counts = np.sum(~np.isnan(values), axis=0)
+    means = [float(np.nanmean(values[:, k])) if counts[k] else None for k in range(len(observations))]
+    mean_of = iter(zip(means, notes))
+    table = compare(observations, lambda o: next(mean_of), tolerance)
+    with np.errstate(invalid="ignore"):
+        table["predicted_sd"] = [float(np.nanstd(values[:, k], ddof=1)) if counts[k] > 1 else math.nan
+                                 for k in range(len(observations))]
+    table["predicted_min"] = [float(np.nanmin(values[:, k])) if counts[k] else math.nan for k in range(len(observations))]
+    table["predicted_max"] = [float(np.nanmax(values[:, k])) if counts[k] else math.nan for k in range(len(observations))]
+    table["packings"] = counts
+    table["packings_failing"] = sum(per_seed[s].fails.fillna(False).astype(int).to_numpy() for s in seeds)
+    for s in seeds:
+        table[f"predicted_seed{s}"] = per_seed[s].predicted.to_numpy(float)
+    return table

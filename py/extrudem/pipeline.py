@@ -18,38 +18,54 @@ def load(data_dir):
 
 
 def compare(data_dir, model, out, workers=2, progress=print, tolerance=0.1, runs=None, ledger_path=None,
-            scheduler=None, dry_run=False):
+            scheduler=None, dry_run=False, seeds=None):
     """Run what ``data_dir`` needs for ``model`` (a study.Model), compare, write the report into
     ``out``. Runs go under ``runs`` (default ``out``), on ``workers`` local processes or the Dask cluster at
-    ``scheduler``. With ``ledger_path`` the version joins that ledger
+    ``scheduler``. ``seeds``: the model on each of these packings instead of its own seed, all runs in one batch;
+    the comparison is then of the mean over the packings, with their scatter (compare.over_packings), and the
+    report's run figures are of the first packing. With ``ledger_path`` the version joins that ledger
     (χ² over the continuous observations with the measurement's uncertainty, or ``tolerance`` × value).
     Returns (comparison DataFrame, path of report.html). Refuses (results.FolderBusy) while another command
     writes into ``out`` or ``runs``. ``dry_run``: nothing runs or is written; returns study.plan's list."""
     observations, reference, mixes = load(data_dir)
     runs = out if runs is None else runs
+    models = [with_inputs(dataclasses.replace(model, seed=s) if seeds else model, data_dir)
+              for s in (seeds or [model.seed])]
     if dry_run:
-        return study.plan([(observations, with_inputs(model, data_dir), Path(data_dir).resolve())], runs)
+        return study.plan([(observations, m, Path(data_dir).resolve()) for m in models], runs)
     with results.exclusive([out, runs], "extrudem compare"):
-        return _compare(observations, reference, mixes, Path(data_dir).resolve(), model, out, workers, progress,
+        return _compare(observations, reference, mixes, Path(data_dir).resolve(), models, out, workers, progress,
                         tolerance, runs, ledger_path, scheduler)
 
 
-def _compare(observations, reference, mixes, data_dir, model, out, workers, progress, tolerance, runs, ledger_path,
+def _compare(observations, reference, mixes, data_dir, models, out, workers, progress, tolerance, runs, ledger_path,
              scheduler):
-    model = with_inputs(model, data_dir)
     t0 = time.time()
-    study.run(observations, model, runs, data_dir, workers=workers, progress=progress, scheduler=scheduler)
-    finished = study.load(observations, model, runs)
-    table = comparison.compare(observations, study.predictor(finished), tolerance)
+    study.run_many(observations, models, runs, data_dir, workers=workers, progress=progress, scheduler=scheduler)
+    finished = [study.load(observations, m, runs) for m in models]
+    if len(models) == 1:
+        table = comparison.compare(observations, study.predictor(finished[0]), tolerance)
+        predict = study.predictor(finished[0])
+    else:
+        table = comparison.over_packings(observations, {m.seed: study.predictor(f) for m, f in zip(models, finished)},
+                                         tolerance)
+        mean = {id(o): v for o, v in zip(observations, table.predicted)}
+
+        def predict(o):  # the ledger's: the mean over the packings
+            return (None if mean[id(o)] != mean[id(o)] else float(mean[id(o)])), ""
     seconds = time.time() - t0
-    factors = ", ".join(f"{m} {c['comp_factor']:.3g} (F_max,comp {c['max_comp_force_N']:.3g} N)"
-                        for m, c in sorted(finished.calibration.items()))
-    text = (f"preset {model.preset}, packing seed {model.seed}, effects: {model.effects_text or 'none'}; "
+    model = models[0]
+    factors = "; ".join(f"seed {m.seed}: " + ", ".join(f"{mix} {c['comp_factor']:.3g} (F_max,comp {c['max_comp_force_N']:.3g} N)"
+                                                       for mix, c in sorted(f.calibration.items()))
+                        for m, f in zip(models, finished))
+    packings = (f"packing seed {model.seed}" if len(models) == 1 else
+                f"the mean over packing seeds {', '.join(str(m.seed) for m in models)} (figures of runs: seed {model.seed})")
+    text = (f"preset {model.preset}, {packings}, effects: {model.effects_text or 'none'}; "
             f"piston {model.piston_speed} m/s, conveyor {model.conveyor_speed} m/s; calibrated F_max,comp factor "
             f"per mix: {factors}; runs and comparison took {seconds:.0f} s (finished runs reused).")
-    page = report.write(out, table, observations, reference, finished, mixes, text, model)
+    page = report.write(out, table, observations, reference, finished[0], mixes, text, model)
     if ledger_path:
-        record_version(ledger_path, observations, study.predictor(finished), model, data_dir, tolerance)
+        record_version(ledger_path, observations, predict, model, data_dir, tolerance)
     return table, page
 
 
