@@ -244,7 +244,9 @@ def errors_beside_paper(experiment, ctx):
         cont = experiment.continuum(r.experiment, ctx.mixes[r.mix])
         paper_mm = 1e3 * o.value if o is not None and o.value == o.value else math.nan
         rows.append({"experiment": r.experiment, "mix": r.mix, "measured_mm": 1e3 * r.measured,
-                     "ours_mm": 1e3 * r.predicted, "our_error_as_paper": r.error_as_paper,
+                     "ours_mm": 1e3 * r.predicted,
+                     "ours_sd_mm": 1e3 * r.predicted_sd if "predicted_sd" in r else math.nan,  # over packings
+                     "our_error_as_paper": r.error_as_paper,
                      "paper_model_error_as_stated": o.relative_error if o is not None else math.nan,
                      "our_error_of_measured": r.relative_error,
                      "paper_model_error_of_measured": abs(paper_mm - 1e3 * r.measured) / (1e3 * r.measured),
@@ -255,7 +257,8 @@ def errors_beside_paper(experiment, ctx):
 
 
 def _bars(experiment, ctx, path):
-    """Slump and slump flow per mix: measured, ours, the paper's DEM, the continuum."""
+    """Slump and slump flow per mix: measured, ours (over packings: the mean and its standard deviation), the
+    paper's DEM, the continuum."""
     from ..report import pyplot, save
     plt = pyplot()
     names = sorted(ctx.mixes)
@@ -269,8 +272,12 @@ def _bars(experiment, ctx, path):
                   ("extrudem DEM", [sub.predicted.get(m, np.nan) for m in names], "tab:blue"),
                   ("paper's DEM", [ref.get((exp, m), np.nan) for m in names], "tab:orange"),
                   ("continuum (Eq. 5)", [experiment.continuum(exp, ctx.mixes[m]) for m in names], "tab:gray")]
+        scatter = [sub.predicted_sd.get(m, np.nan) for m in names] if "predicted_sd" in sub else None
         for k, (label, values, colour) in enumerate(series):
-            ax.bar(x + 0.2 * (k - 1.5), 1e3 * np.asarray(values, float), 0.2, label=label, color=colour)
+            error = 1e3 * np.asarray(scatter, float) if scatter is not None and label == "extrudem DEM" else None
+            ax.bar(x + 0.2 * (k - 1.5), 1e3 * np.asarray(values, float), 0.2, yerr=error, capsize=3,
+                   label=label + (f" (mean ± sd, {int(sub.packings.max())} packings)" if error is not None else ""),
+                   color=colour)
         ax.set_xticks(x, names)
         ax.set_ylabel(f"{exp.replace('_', ' ')} [mm]")
     axes[0].legend(fontsize=7)
