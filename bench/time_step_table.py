@@ -1,5 +1,6 @@
 # The tables of docs/performance.md and docs/contact-law.md from bench/time_step.py's --json files: per setting
-# the mean and standard deviation over the packings, and Welch's t of each observable against the reference setting (plain Python 3; runs that blew up are left out, time_step.py printed them).
+# the mean and standard deviation over the packings, and Welch's t of each observable against the reference
+# setting (plain Python 3; runs that blew up are left out, time_step.py printed them).
 #
 #   python3 bench/time_step_table.py --reference 0.2 slump.json ext15-*.json            # safety, same core ratio
 #   python3 bench/time_step_table.py --vary core_ratio --reference 10 core-*.json       # core ratio, same safety
