@@ -59,6 +59,8 @@ def test_slump_falls_as_the_yield_stress_rises_and_mass_is_conserved(O):
         assert r["slump_flow_m"] > slump.CONE["bottom_diameter"] * 0.9
     assert slumps[0] > slumps[1] > slumps[2], slumps
     assert flows[0] > flows[1] > flows[2], flows
+    with pytest.raises(RuntimeError, match="has run already"):  # its cone is lifted and gone: not a test to repeat
+        slump.run(O, handle)
 
 
 def test_bad_preset_and_mix_are_rejected_before_building(O):

@@ -75,6 +75,9 @@ class Checkpoint:
         """Start the run's progress record (``handle.progress``; the caller adds its own state to it) unless a
         resumed run has one; True if it started."""
         if handle.progress is not None:
+            if handle.progress.get("finished"):
+                raise RuntimeError("this scene's test has run already: build a new scene for another run "
+                                   "(the test moved its particles and walls)")
             self.started = time.time() - handle.progress["wall_s"]
             return False
         handle.progress = dict(t_begin=omega.time, taken=0, wall_s=0.0)
@@ -84,6 +87,11 @@ class Checkpoint:
     def wall_time(self):
         """Wall seconds of the run so far, the earlier processes' included [s]."""
         return time.time() - self.started
+
+    def finish(self, handle):
+        """The run's end: its handle cannot run again (begin refuses); returns the wall time [s]."""
+        handle.progress["finished"] = True
+        return self.wall_time()
 
     def keep(self, omega, handle, progress=None):
         """At a chunk boundary: when the next checkpoint time has passed, save the scene and the handle, then

@@ -154,7 +154,7 @@ def run(omega, handle, watchdog=None, effects=None, checkpoint=None):
         "particles": len(c.ids), "porosity": c.porosity, "pfc_porosity": c.pfc_porosity,
         "porosity_reached": c.porosity_reached, "fill_height_m": c.fill_height, "shell_thickness_m": c.sizes.shell_thickness,
         "max_inertial_number": inertial, "density_scaling": c.density_scaling,
-        "time_step_s": omega.dt, "wall_time_s": checkpoint.wall_time(),
+        "time_step_s": omega.dt, "wall_time_s": checkpoint.finish(handle),
     }
 
 

@@ -167,7 +167,7 @@ def run(omega, handle, watchdog=None, effects=None, checkpoint=None):
         "simulated_time_s": omega.time,
         "steps": omega.iter,
         "time_step_s": omega.dt,
-        "wall_time_s": checkpoint.wall_time(),
+        "wall_time_s": checkpoint.finish(handle),
     }
 
 
