@@ -25,13 +25,16 @@ for _, r in table.iterrows():
     k, unit = SCALE[r.experiment]
     nozzle = "" if math.isnan(r.nozzle) else f" D{1e3 * r.nozzle:.0f}"
     bound = {"lower": "> ", "upper": "< "}.get(r.bound if isinstance(r.bound, str) else "", "")
-    ref = reference[(reference.experiment == r.experiment) & (reference.mix == r.mix)
-                    & ((reference.nozzle_mm.isna() & math.isnan(r.nozzle)) | (reference.nozzle_mm == round(1e3 * r.nozzle)))
+    same_nozzle = reference.nozzle_mm.isna() if math.isnan(r.nozzle) else reference.nozzle_mm == round(1e3 * r.nozzle)
+    ref = reference[(reference.experiment == r.experiment) & (reference.mix == r.mix) & same_nozzle
                     & reference.time_s.isna()]
     paper = ""
     if len(ref):
-        v, e = ref.iloc[0].value, ref.iloc[0].relative_error
-        paper = (f"{v:g} {unit}" if v == v else "") + (f" ({e:.1%})" if e == e else "")
+        v, e, b = ref.iloc[0].value, ref.iloc[0].relative_error, ref.iloc[0].bound
+        if r.experiment == "clogging":
+            paper = "clogged" if v else "not clogged"
+        else:
+            paper = (f"{v:g} {unit}" if v == v else "") + (f" ({'< ' if b == 'upper' else ''}{e:.1%})" if e == e else "")
     if r.experiment == "clogging":
         ours = "clogged in " + f"{sum(bool(r[c]) for c in seeds if r[c] == r[c])} of {int(r.packings)}"
         measured = "clogged" if r.measured else "not clogged"
