@@ -249,11 +249,16 @@ def errors_beside_paper(experiment, ctx):
                      "our_error_as_paper": r.error_as_paper,
                      "paper_model_error_as_stated": o.relative_error if o is not None else math.nan,
                      "our_error_of_measured": r.relative_error,
-                     "paper_model_error_of_measured": abs(paper_mm - 1e3 * r.measured) / (1e3 * r.measured),
+                     "paper_model_error_of_measured": _of(abs(paper_mm - 1e3 * r.measured), 1e3 * r.measured),
                      "paper_model_mm": paper_mm,
                      "continuum_mm": 1e3 * cont,
-                     "continuum_error_of_measured": abs(cont - r.measured) / r.measured})
+                     "continuum_error_of_measured": _of(abs(cont - r.measured), r.measured)})
     return pd.DataFrame(rows)
+
+
+def _of(error, measured):
+    """``error`` relative to ``measured``; NaN for a measured 0 (a cone that stood)."""
+    return error / abs(measured) if measured else math.nan
 
 
 def _bars(experiment, ctx, path):
