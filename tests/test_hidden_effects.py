@@ -64,14 +64,16 @@ def test_the_dataset_does_not_reveal_the_hidden_effect(campaign):
 # moves with the packings' last bits, and the intervals' coverage on YADE is still issue 14's open point.
 # Session 14 (17d4231 + the machine-independent specimen, measured on an AVX2 machine, which every machine now
 # reproduces: earlier figures came from AVX-512 machines, whose numpy power made other specimens; see
-# tests/test_mix_packing.py): wall slip 1500 -> 1620 (95 % 1060-2200; chi2 207.1 -> 7.9), passing; the two below fail.
+# tests/test_mix_packing.py): wall slip 1500 -> 1620 (95 % 1060-2200; chi2 207.1 -> 7.9), passing; thixotropy 5 at
+# 7.34 (95 % 5.71-10.0), failing. Session 15 (4d5217a: the cone full to its top, the slump read from its rim, so
+# other specimens; measured on the suite's own runs of a fresh clone of 3218c04, whose report step the fix of
+# 4d5217a then let finish): wall slip 1500 -> 1990 (95 % 1310-4190; chi2 269.2 -> 24.3) and thixotropy 5 -> 5.13
+# (95 % 4.47-5.82; chi2 621.2 -> 8.9) pass; Herschel-Bulkley fails as below.
 FAILS = {
-    "thixotropy": "fitted at 7.34, 68 % interval 6.17-8.69, 95 % interval 5.71-10.0 (above the hidden 5): chi2 462.9 -> "
-                  "10.8 for N = 16 (session 14; 5.90, 95 % 4.97-8.74, at 1bbc850 on an AVX-512 machine): the intervals "
-                  "on YADE's responses are too narrow (issue 14)",
-    "herschel-bulkley": "no claim: the best, herschel-bulkley itself, lowers the deviance by 0.7 (chi2 11.8 -> 11.1 for "
-                        "N = 16, p = 0.40); fitted at -0.193, 95 % interval -0.658 to 0.295: shear thinning at "
-                        "n - 1 = -0.4 barely moves the `test` observables (at 426f2fb: best rolling-resistance, p = 0.51)",
+    "herschel-bulkley": "no claim: the best, herschel-bulkley itself, fitted at -0.468 (95 % interval -0.7 to -0.087), "
+                        "lowers the deviance by 5.6 (chi2 17.7 -> 11.6 for N = 16, p = 0.018 against the 0.0025 needed; "
+                        "session 15; p = 0.37-0.40 before): shear thinning at n - 1 = -0.4 barely moves the `test` "
+                        "observables",
 }
 
 
@@ -88,9 +90,9 @@ def test_a_hidden_effect_is_named_its_strength_inside_the_95_interval_and_chi2_a
 
 
 NULL_FAILS = {
-    "null-201": "a false claim: herschel-bulkley at 1 (the end of its range), deviance lower by 10.6, p = 0.0011 against "
-                "the 0.0025 needed; chi2 29.4 -> 16.4 for N = 16 (session 14; no claim, chi2 12.1-15.9 on the three "
-                "null sets at 1bbc850 on an AVX-512 machine): the false-claim rate on YADE's data is issue 14's open point",
+    "null-201": "a false claim: thixotropy at 0.755 (95 % interval 0.266-1.24), deviance lower by 9.3, p = 0.0023 against "
+                "the 0.0025 needed; chi2 48.0 -> 28.3 for N = 16 (session 15; session 14: herschel-bulkley at 1, "
+                "p = 0.0011): the false-claim rate on YADE's data is issue 14's open point",
 }
 
 
