@@ -92,8 +92,8 @@ def test_compare_over_packings_plans_every_seed_and_refuses_a_bad_list(m3_datase
     planned = subprocess.run(command + ["--seeds", "1-3"], capture_output=True, text=True, timeout=120)
     assert planned.returncode == 0, planned.stdout + planned.stderr
     assert "extrudem compare --dry-run: 6 runs, 0 done, 6 to run" in planned.stdout  # a calibration, an extrusion
-    for seed in (1, 2, 3):
-        assert planned.stdout.count(f"test-seed{seed}-") == 2, planned.stdout
+    for seed in (1, 2, 3):  # each job's name carries its packing, "(test-seed<N>-<inputs>)"
+        assert planned.stdout.count(f"(test-seed{seed}-") == 2, planned.stdout
     for bad in ("1", "2,2", "0-2", "a,b"):
         refused = subprocess.run(command + ["--seeds", bad], capture_output=True, text=True, timeout=120)
         assert refused.returncode == 2 and f"--seeds={bad!r}" in refused.stderr, (bad, refused.stderr)

@@ -86,10 +86,9 @@ def test_the_vane_torque_is_the_blades_moment_and_the_report_shows_it(campaign):
     assert row.predicted == pytest.approx(result["vane_yield_stress_Pa"])
 
 
-@pytest.mark.xfail(strict=True, reason="measured (first run, seed 1, calibrated factor 9.14, 170 particles): 407 Pa, "
-                   "0.41 x M3's 999 Pa, and no peak before 0.8 rad: the torque rises to a plateau near 0.05 N m from "
-                   "0.5 rad and its largest value comes at 0.92 rad; at M1 (factor 13.7) test gave 769 Pa, quick 824 Pa; "
-                   "at 1bbc850 (fresh clone, bodies in Morton order): 0.449 x")
+# Was xfail: the first run (seed 1, calibrated factor 9.14, 170 particles) read 407 Pa, 0.41 x M3's 999 Pa, with no
+# peak before 0.8 rad; 0.449 x at 1bbc850. Passes since the calibration's cone is full (77fffdb; fresh clone of
+# 3218c04): factor 22.7, 174 particles, 626 Pa = 0.63 x, the peak at 0.45 rad.
 def test_the_vane_reads_the_rheometers_static_yield_stress_within_a_factor_2(campaign):
     _, _, result = campaign
     ratio = result["vane_yield_stress_Pa"] / 999.0  # M3's static yield stress, Sun et al. Table 2
