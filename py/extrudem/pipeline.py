@@ -44,8 +44,8 @@ def _compare(observations, reference, mixes, data_dir, models, out, workers, pro
     study.run_many(observations, models, runs, data_dir, workers=workers, progress=progress, scheduler=scheduler)
     finished = [study.load(observations, m, runs) for m in models]
     if len(models) == 1:
-        table = comparison.compare(observations, study.predictor(finished[0]), tolerance)
         predict = study.predictor(finished[0])
+        table = comparison.compare(observations, predict, tolerance)
     else:
         table = comparison.over_packings(observations, {m.seed: study.predictor(f) for m, f in zip(models, finished)},
                                          tolerance)
