@@ -47,7 +47,8 @@ def specimen(seed, effect=None, x=0.0, common=0.08, own=0.04):
 def diagnose(data, noise, seeds, probe_seeds, **kw):
     Y = np.array([specimen(s, **kw) for s in seeds])
     scatter = ensemble.estimate_scatter(Y, GROUPS)
-    lik = ensemble.Likelihood(diagnosis.Measured([Obs(v) for v in data]), noise * np.abs(data), Y.mean(0), scatter)
+    lik = ensemble.Likelihood(diagnosis.Measured([Obs(v) for v in data]), noise * np.abs(data), Y.mean(0), scatter,
+                              deviations=Y - Y.mean(0))  # as extrudem.diagnose: the test along the fit's direction
     base = {s: Y[i] for i, s in enumerate(seeds) if s in probe_seeds}
     responses = [ensemble.Response.from_runs(e, base, {x: {s: specimen(s, e, x, **kw) for s in probe_seeds}
                                                         for x in PROBES[e]}, GROUPS) for e in PATTERN]

@@ -189,13 +189,11 @@ def specimens(P, seed=3):
 def test_the_packing_scatter_of_a_known_common_mode_and_own_spread():
     Y, groups = specimens(4000)
     s = ensemble.estimate_scatter(Y, groups)
-    a, b = s.runs
-    # loadings of equal magnitude 1/sqrt(n): the common variance per observation is common / n
-    assert math.sqrt(a.common / 4) == pytest.approx(0.08, rel=0.05) and math.sqrt(b.common / 3) == pytest.approx(0.05, rel=0.05)
-    assert list(np.sign(a.loading) * np.sign(a.loading[0])) == [1, 1, -1, 1]
-    np.testing.assert_allclose(np.sqrt(a.own), 0.03, rtol=0.08)
-    np.testing.assert_allclose(np.sqrt(b.own), 0.02, rtol=0.08)
-    assert np.all(s.relative[:4, 4:] == 0)  # runs independent
+    sign = np.array([1, 1, -1, 1])
+    true = np.zeros((7, 7))
+    true[:4, :4] = 0.08 ** 2 * np.outer(sign, sign) + 0.03 ** 2 * np.eye(4)
+    true[4:, 4:] = 0.05 ** 2 + 0.02 ** 2 * np.eye(3)
+    np.testing.assert_allclose(s.relative, true, rtol=0.1, atol=1e-12)  # runs independent: exact zeros
     assert s.dof == 3999
 
 
@@ -214,6 +212,94 @@ def test_the_likelihood_at_known_scales_is_the_gaussian_one():
     r = mean + delta - mean * 1.05
     assert lik.deviance(delta) == pytest.approx(-2 * stats.multivariate_normal(np.zeros(7), C).logpdf(r), rel=1e-10)
     assert lik.chi2(delta) == pytest.approx(float(r @ np.linalg.solve(C, r)), rel=1e-10)
+
+
+def two_quantities(P, rho, seed=4):
+    """One run measuring two quantities (a slump's 3 height readings, its 2 spreads): each quantity's readings
+    share a common shift (sd 10 % and 4 %), the two shifts correlated by ``rho``, plus 2 % of each reading's own;
+    P packings."""
+    rng = np.random.default_rng(seed)
+    z = rng.standard_normal((P, 2))
+    h, w = 0.10 * z[:, 0], 0.04 * (rho * z[:, 0] + math.sqrt(1 - rho ** 2) * z[:, 1])
+    rel = np.column_stack([h, h, h, w, w]) + 0.02 * rng.standard_normal((P, 5))
+    return np.array([150.0, 120.0, 90.0, 400.0, 380.0]) * (1 + rel), ["slump"] * 5, ["h"] * 3 + ["w"] * 2
+
+
+@pytest.mark.parametrize("rho", [0.0, -0.6])
+def test_each_quantity_of_a_run_has_its_common_mode_and_their_correlation_is_estimated(rho):
+    Y, runs, quantities = two_quantities(4000, rho)
+    R = ensemble.estimate_scatter(Y, runs, quantities).relative
+    loading = np.array([0.10] * 3 + [0.04] * 2)
+    corr = np.ones((5, 5))
+    corr[:3, 3:] = corr[3:, :3] = rho
+    true = np.outer(loading, loading) * corr + 0.02 ** 2 * np.eye(5)
+    np.testing.assert_allclose(R, true, atol=0.06 * 0.10 * 0.04, rtol=0.1)
+
+
+def test_a_correlation_the_few_packings_do_not_support_is_shrunk_toward_none():
+    """Independent quantities, 6 packings: the sample correlation of their mean shifts scatters by ~0.4; over 200
+    ensembles the shrunk correlation of their common modes has less than half its mean square."""
+    shrunk, sample = [], []
+    for seed in range(200):
+        Y, runs, quantities = two_quantities(6, 0.0, seed)
+        (run,) = ensemble.estimate_scatter(Y, runs, quantities).runs
+        shrunk.append(run.common[0, 1] / math.sqrt(run.common[0, 0] * run.common[1, 1]))
+        U = Y / Y.mean(axis=0)
+        sample.append(np.corrcoef(U[:, :3].mean(axis=1), U[:, 3:].mean(axis=1))[0, 1])
+    shrunk, sample = np.array(shrunk), np.array(sample)
+    assert np.mean(shrunk ** 2) < 0.5 * np.mean(sample ** 2), (np.mean(shrunk ** 2), np.mean(sample ** 2))
+
+
+def test_the_likelihood_of_a_run_of_two_quantities_at_known_scales_is_the_gaussian_one():
+    Y, runs, quantities = two_quantities(7, -0.6)
+    s = ensemble.estimate_scatter(Y, runs, quantities)
+    mean = Y.mean(axis=0)
+    sigma = 0.02 * mean
+
+    class Data:
+        def residuals(self, predicted):
+            return predicted - mean * np.array([1.1, 1.1, 1.05, 0.97, 0.99])
+    lik = ensemble.Likelihood(Data(), sigma, mean, s, marginalise=False)
+    C = np.diag(sigma ** 2) + (1 + 1 / 7) * s.absolute(mean)
+    delta = 0.01 * mean
+    r = Data().residuals(mean + delta)
+    assert lik.deviance(delta) == pytest.approx(-2 * stats.multivariate_normal(np.zeros(5), C).logpdf(r), rel=1e-10)
+    assert lik.chi2(delta) == pytest.approx(float(r @ np.linalg.solve(C, r)), rel=1e-10)
+
+
+def test_a_quantity_read_once_carries_its_packing_scatter():
+    """A run of a single observation (a final slump alone) has its whole packing variance, not the floor."""
+    Y = 100 * (1 + 0.1 * np.random.default_rng(6).standard_normal((4000, 1)))
+    s = ensemble.estimate_scatter(Y, ["A"], ["slump"])
+    assert math.sqrt(s.relative[0, 0]) == pytest.approx(0.1, rel=0.05)
+
+
+def test_the_inflation_along_a_direction_is_what_the_packings_show_beyond_the_covariance():
+    """The sandwich wᵀVw / wᵀCw, w = C⁻¹Δ: about 1 when the ensemble's scatter has the covariance's structure; when
+    the packings also carry a contrast the structure cannot hold (observation 0 against 1 of run A, sd 6 %), the
+    ratio that contrast's true covariance gives."""
+    Y, groups = specimens(4000)
+    mean = Y.mean(axis=0)
+    sigma = 0.02 * mean
+    s = ensemble.estimate_scatter(Y, groups)
+
+    class Data:
+        def residuals(self, predicted):
+            return predicted - mean
+    delta = mean * np.array([0.05, -0.05, 0.0, 0.02, 0.0, 0.01, 0.0])
+    fitting = ensemble.Likelihood(Data(), sigma, mean, s, deviations=Y - mean)
+    assert fitting.direction_inflation(delta) == pytest.approx(1.0, abs=0.05)
+    contrast = np.zeros(7)
+    contrast[:2] = [1.0, -1.0]
+    extra = 0.06 * np.random.default_rng(9).standard_normal((4000, 1)) * contrast * mean
+    missed = ensemble.Likelihood(Data(), sigma, mean, s, deviations=Y - mean + extra)
+    C = np.diag(sigma ** 2) + (1 + 1 / 4000) * s.absolute(mean)
+    w = np.linalg.solve(C, delta)
+    E = 0.06 ** 2 * np.outer(contrast * mean, contrast * mean)
+    assert missed.direction_inflation(delta) == pytest.approx(1 + (1 + 1 / 4000) * (w @ E @ w) / (w @ delta), rel=0.08)
+    assert missed.direction_inflation(delta) > 1.5
+    f = diagnosis.Fit(("x",), (1.0,), 0.0, 7, 12.0, inflation=2.0, reference_dof=7.0)
+    assert f.p_value() == pytest.approx(stats.f.sf(6.0, 1, 7))  # the drop over the inflation, against F(1, 7)
 
 
 def test_marginalising_an_estimated_variance_gives_student_t():

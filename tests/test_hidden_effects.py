@@ -69,11 +69,15 @@ def test_the_dataset_does_not_reveal_the_hidden_effect(campaign):
 # other specimens; measured on the suite's own runs of a fresh clone of 3218c04, whose report step the fix of
 # 4d5217a then let finish): wall slip 1500 -> 1990 (95 % 1310-4190; chi2 269.2 -> 24.3) and thixotropy 5 -> 5.13
 # (95 % 4.47-5.82; chi2 621.2 -> 8.9) pass; Herschel-Bulkley fails as below.
+# Session 16 (the scatter per quantity and the test along the fit's direction, extrudem.ensemble / diagnosis; the
+# suite's runs of session 15 re-diagnosed, refinement runs added where the new fits asked): wall slip 1500 -> 3520
+# (95 % 1229-6641; chi2 353.0 -> 20.7) and thixotropy 5 -> 5.36 (95 % 4.47-6.53; chi2 940.1 -> 6.8) pass;
+# Herschel-Bulkley fails as below; the three null sets get no claim (best p 0.15, 0.52, 0.78).
 FAILS = {
-    "herschel-bulkley": "no claim: the best, herschel-bulkley itself, fitted at -0.468 (95 % interval -0.7 to -0.087), "
-                        "lowers the deviance by 5.6 (chi2 17.7 -> 11.6 for N = 16, p = 0.018 against the 0.0025 needed; "
-                        "session 15; p = 0.37-0.40 before): shear thinning at n - 1 = -0.4 barely moves the `test` "
-                        "observables",
+    "herschel-bulkley": "no claim: the best, rolling resistance at 0.027 (p = 0.027), then herschel-bulkley itself at "
+                        "-0.451 (95 % interval -0.7 to 0.22, p = 0.11; chi2 before 29.3 for N = 16; session 16; "
+                        "p = 0.018 in session 15, 0.37-0.40 before): shear thinning at n - 1 = -0.4 barely moves the "
+                        "`test` observables beyond what the packing alone moves them",
 }
 
 
@@ -89,11 +93,9 @@ def test_a_hidden_effect_is_named_its_strength_inside_the_95_interval_and_chi2_a
     assert low <= d["chi2_after"] <= high, (d["chi2_before"], d["chi2_after"], d["observations"])
 
 
-NULL_FAILS = {
-    "null-201": "a false claim: thixotropy at 0.755 (95 % interval 0.266-1.24), deviance lower by 9.3, p = 0.0023 against "
-                "the 0.0025 needed; chi2 48.0 -> 28.3 for N = 16 (session 15; session 14: herschel-bulkley at 1, "
-                "p = 0.0011): the false-claim rate on YADE's data is issue 14's open point",
-}
+# null-201 was a false claim until session 15 (thixotropy at 0.755, p = 0.0023 against 0.0025; session 14:
+# Herschel-Bulkley, p = 0.0011); with the test along the fit's direction (session 16) it gets none (best p 0.15).
+NULL_FAILS = {}
 
 
 @pytest.mark.parametrize("name", [pytest.param(n, marks=pytest.mark.xfail(reason="measured: " + NULL_FAILS[n]))

@@ -224,10 +224,10 @@ def _statistics(c, done, probe_seeds, names, catalogue, tolerance):
     Y = np.array([base[s] for s in c.seeds])
     c.p0 = Y.mean(axis=0)
     groups = [diagnosis.group(o) for o in c.obs]
-    c.scatter = ensemble.estimate_scatter(Y, groups)
+    c.scatter = ensemble.estimate_scatter(Y, groups, [diagnosis.quantity(o) for o in c.obs])
     c.groups_scatter = diagnosis.seed_scatter(c.obs, list(Y))
     c.sigma_meas = diagnosis.measurement_sigma(c.obs, tolerance)
-    c.likelihood = ensemble.Likelihood(diagnosis.Measured(c.obs), c.sigma_meas, c.p0, c.scatter)
+    c.likelihood = ensemble.Likelihood(diagnosis.Measured(c.obs), c.sigma_meas, c.p0, c.scatter, deviations=Y - c.p0)
     c.sigma = c.likelihood.sigma()
     c.r0 = diagnosis.residuals(c.obs, c.p0)
     c.findings = diagnosis.structure(c.obs, c.r0 / c.sigma, {m: x.fineness_modulus for m, x in c.mixes.items()})
@@ -310,7 +310,8 @@ def _finish(c, catalogue, runs, where, progress, tolerance, seconds, run_count):
         "packings_needed": getattr(c, "packings_needed", None), "packing_share": getattr(c, "packing_share", None),
         "observations": n, "seed_scatter": c.groups_scatter,
         "sigma": [[list(k), s] for k, s in sigma.items()],
-        "common_scatter": {diagnosis.group(c.obs[run.index[0]]): math.sqrt(run.common) for run in c.scatter.runs},
+        "common_scatter": {diagnosis.quantity(c.obs[run.index[list(run.factor).index(q)]]): math.sqrt(run.common[q, q])
+                           for run in c.scatter.runs for q in range(len(run.common))},
         "failing": [_row(o, p, s) for o, p, res, s in zip(c.obs, c.p0, c.r0, c.sigma) if abs(res) > s],
         "findings": [f.__dict__ for f in c.findings],
         "candidates": [_fit_row(f) for f in r.singles], "pairs": [_fit_row(f) for f in r.pairs],

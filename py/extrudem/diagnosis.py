@@ -10,12 +10,19 @@ Conventions (residual = model − measurement, SI):
 * **Signature.** How the ensemble moves with an effect's strength: probes across the strength's physical range
   (either sign) on packings of the base ensemble (common random numbers), paired differences interpolated
   linearly in the strength through (0, 0); no strength outside the probed span is fitted.
+* **The test along the fit's direction.** A covariance of few parameters estimated from P packings can
+  under-weight the very contrast an effect makes (on YADE's `test` packings, a slump's early readings against its
+  final one: bench/null_calibration.py). So the drop in deviance is divided by the *inflation* along the fit's
+  direction — how much more the P packings themselves scatter along w = C⁻¹Δ than C says (a sandwich,
+  extrudem.ensemble.Likelihood.direction_inflation) — and referred to F(k, P − 1) instead of χ²(k), since that
+  scatter is known to P − 1 degrees of freedom. Without the ensemble's deviations both are the plain ones.
 * **Fit.** The strength minimising the deviance −2 ln L; pairs of effects with their responses added; 68 / 95 %
-  intervals where the deviance is within 1 / 3.84 of its minimum (profile likelihood). χ² (rᵀC⁻¹r at the
-  estimated scatter) is reported beside it.
-* **Verdict.** A candidate is claimed when the likelihood-ratio test against the model without it
-  (the drop in deviance ~ χ²(1) for one added parameter) gives p below ALPHA divided by the number of candidates
-  (Bonferroni: no effect is invented by trying many). Candidates are ranked by the Bayesian information
+  intervals where the deviance is within inflation × F(1, P − 1)'s 68 / 95 % quantile of its minimum (profile
+  likelihood; 1 and 3.84 when the inflation is 1 and P is large). χ² (rᵀC⁻¹r at the estimated scatter) is
+  reported beside it.
+* **Verdict.** A candidate is claimed when the likelihood-ratio test against the model without it (the drop in
+  deviance over the inflation, ~ F(1, P − 1) for one added parameter) gives p below ALPHA divided by the number of
+  candidates (Bonferroni: no effect is invented by trying many). Candidates are ranked by the Bayesian information
   criterion BIC = deviance + k ln N (k added parameters), which charges for each. Claimed candidates whose BIC
   lies within 2 of the best (Kass & Raftery's "not worth more than a bare mention") cannot be told apart.
 """
@@ -31,7 +38,7 @@ from .presets import D_MAX_MM
 
 ALPHA = 0.01          # family-wise false-claim rate
 BIC_SEPARATION = 2.0  # BIC difference below which two candidates are not told apart
-CHI2_95 = float(stats.chi2.ppf(0.95, 1))  # 3.841: Δχ² of a 95 % interval for one parameter
+ONE_SIGMA = math.erf(1 / math.sqrt(2))  # 0.6827: the coverage of a 68 % (one-sigma) interval
 
 
 def continuous(name):
@@ -54,6 +61,14 @@ def group(o):
     slump and its slump flow come from one run, a piston force and the extruded mass from another."""
     e = experiments.of(o)
     return f"{e.name if e else o.experiment} {o.mix}" + ("" if o.nozzle != o.nozzle else f" D{o.nozzle * 1e3:g}")
+
+
+def quantity(o):
+    """What an observation measures within its run, as a label: the observable (slump, slump flow, piston force,
+    extruded mass), mix and nozzle. Each has its own common mode in the packing scatter (extrudem.ensemble): on
+    YADE's packings a slump test's height readings move together and its spreads together, but height and spread
+    hardly move together (their correlation is estimated, not assumed)."""
+    return f"{o.experiment} {o.mix}" + ("" if o.nozzle != o.nozzle else f" D{o.nozzle * 1e3:g}")
 
 
 def seed_scatter(observations, predictions):
@@ -124,6 +139,8 @@ class Fit:
     interval: tuple = ()     # one effect: the strengths with deviance within 1 of the best (a 68 % interval)
     interval95: tuple = ()   # one effect: within χ²₁'s 95 % quantile, 3.84, of the best (a 95 % interval)
     span: tuple = ()         # one effect: the strengths its response covers (the fit's range)
+    inflation: float = 1.0   # the ensemble's own scatter along the fit's direction over the likelihood's
+    reference_dof: float = math.inf  # degrees of freedom of that scatter (P − 1): an F reference, not χ²
 
     @property
     def k(self):
@@ -142,9 +159,15 @@ class Fit:
         return self.baseline_deviance - self.deviance
 
     def p_value(self, reference_deviance=None, dof=None):
-        """Likelihood-ratio test against ``reference_deviance`` (default: the base model), ``dof`` added parameters."""
+        """Likelihood-ratio test against ``reference_deviance`` (default: the base model), ``dof`` added parameters:
+        the drop in deviance divided by the ``inflation`` along the fit's direction, referred to F(k, ν) with the
+        ensemble's ν = P − 1 (the variance along that direction is known to ν degrees of freedom), or to χ²(k)."""
         ref = self.baseline_deviance if reference_deviance is None else reference_deviance
-        return float(stats.chi2.sf(max(ref - self.deviance, 0.0), dof or self.k))
+        k = dof or self.k
+        drop = max(ref - self.deviance, 0.0) / max(self.inflation, 1e-300)
+        if math.isfinite(self.reference_dof):
+            return float(stats.f.sf(drop / k, k, self.reference_dof))
+        return float(stats.chi2.sf(drop, k))
 
     @property
     def reduced_chi2(self):
@@ -166,10 +189,25 @@ def fit_one(likelihood, response, candidates=1):
     best = optimize.minimize_scalar(cost, bounds=(lo, hi), method="bounded",
                                     options={"xatol": 1e-7 * (response.high - response.low)})
     x, c = (float(best.x), float(best.fun)) if best.fun < values[k] else (float(grid[k]), float(values[k]))
+    inflation, nu = _reference(likelihood, response(x)[0])
     return Fit((response.effect,), (x,), c, likelihood.n, cost(0.0), likelihood.chi2(*response(x)),
                likelihood.chi2(np.zeros(likelihood.n)), candidates,
-               _interval(cost, grid, values, x, c + 1.0), _interval(cost, grid, values, x, c + CHI2_95),
-               (response.low, response.high))
+               _interval(cost, grid, values, x, c + inflation * _level(ONE_SIGMA, nu)),
+               _interval(cost, grid, values, x, c + inflation * _level(0.95, nu)), (response.low, response.high),
+               inflation, nu)
+
+
+def _level(coverage, nu):
+    """The rise of the deviance that bounds a ``coverage`` interval of one parameter: χ²(1)'s quantile (1 and
+    3.84 at 68 and 95 %), F(1, ν)'s where the variance along the fit is known to ν degrees of freedom."""
+    return float(stats.f.ppf(coverage, 1, nu) if math.isfinite(nu) else stats.chi2.ppf(coverage, 1))
+
+
+def _reference(likelihood, delta):
+    """(inflation, reference degrees of freedom) of a fit whose response is ``delta``."""
+    if getattr(likelihood, "deviations", None) is None:
+        return 1.0, math.inf
+    return likelihood.direction_inflation(delta), float(likelihood.scatter.dof)
 
 
 def _interval(cost, grid, values, s, level):
@@ -213,7 +251,8 @@ def fit_pair(likelihood, res_a, res_b, candidates=1, alone=None):
             x = clip(best.x)
     (da, va), (db, vb) = res_a(x[0]), res_b(x[1])
     return Fit((res_a.effect, res_b.effect), (float(x[0]), float(x[1])), cost(x), likelihood.n, cost((0.0, 0.0)),
-               likelihood.chi2(da + db, va + vb), likelihood.chi2(np.zeros(likelihood.n)), candidates)
+               likelihood.chi2(da + db, va + vb), likelihood.chi2(np.zeros(likelihood.n)), candidates,
+               inflation=_reference(likelihood, da + db)[0], reference_dof=_reference(likelihood, da + db)[1])
 
 
 @dataclass

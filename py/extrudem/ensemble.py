@@ -6,8 +6,10 @@ Conventions (SI; residual = model − measurement; N observations in use):
 * **Ensemble.** The base model runs at P packing seeds: Y (P, N). Its mean ȳ estimates the model's
   expectation; the measured specimen is one more random arrangement, independent of ours.
 * **Packing scatter** (:func:`estimate_scatter`). Run by run (one run, one specimen), the relative deviations
-  (y − ȳ)/|ȳ| of the P packings give a common mode (the specimen moves all of the run's observations together:
-  signs from their first principal component, loadings of equal size; ν = P − 1 degrees of freedom) and each
+  (y − ȳ)/|ȳ| of the P packings give each quantity of the run a common mode (the specimen moves a slump's
+  readings together, a piston force's samples together: signs from their first principal component, loadings of
+  equal size), the correlation of the run's common modes (a slump's height and its spread, a force and the
+  extruded mass: estimated and shrunk toward 0), their covariance with ν = P − 1 degrees of freedom, and each
   observation's own variance (shrunk toward the run's mean). S = D R D, D = diag(|ȳ|), in the quantity's units;
   different runs are independent (the measured specimens of different tests are).
 * **Signature** (:class:`Response`). Each probe (an effect at strength x_j) runs on a subset of the base's seeds
@@ -27,7 +29,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import stats
+from scipy import special, stats
 
 QUANTILE_NODES = 48    # nodes of a run's common-mode scale (ν = P − 1: the heavy tail)
 OWN_NODES = 16         # nodes of its own variances' scale (ν_own = (P − 1) × observations: nearly known)
@@ -36,13 +38,28 @@ REL_FLOOR = 1e-4       # relative scatter floor: an observation equal in every p
 
 @dataclass
 class RunScatter:
-    """One run's packing scatter, relative: a common mode (loading ``loading``, unit length; variance
-    ``common``, ν = P − 1 degrees of freedom) and each observation's own variance ``own`` (ν_own)."""
+    """One run's packing scatter, relative: each quantity's common mode (``factor``: each observation's quantity,
+    0..k−1; ``loading``: equal magnitudes 1/√n_q within a quantity, unit length per quantity), the common modes'
+    covariance ``common`` (k, k; ν = P − 1 degrees of freedom) and each observation's own variance ``own``
+    (ν_own)."""
     index: np.ndarray
+    factor: np.ndarray
     loading: np.ndarray
-    common: float
+    common: np.ndarray
     own: np.ndarray
     dof_own: float
+
+    @property
+    def loadings(self):
+        """G (n, k): observation i loads ``loading[i]`` on its quantity's common mode."""
+        G = np.zeros((len(self.index), len(self.common)))
+        G[np.arange(len(self.index)), self.factor] = self.loading
+        return G
+
+    @property
+    def relative(self):
+        G = self.loadings
+        return G @ self.common @ G.T + np.diag(self.own)
 
 
 @dataclass
@@ -60,7 +77,7 @@ class Scatter:
         n = sum(len(r.index) for r in self.runs)
         R = np.zeros((n, n))
         for r in self.runs:
-            R[np.ix_(r.index, r.index)] = r.common * np.outer(r.loading, r.loading) + np.diag(r.own)
+            R[np.ix_(r.index, r.index)] = r.relative
         return R
 
     def absolute(self, values):
@@ -68,40 +85,101 @@ class Scatter:
         return self.relative * np.outer(d, d)
 
 
-def estimate_scatter(Y, groups=None):
+def _labels(values, n):
+    return np.zeros(n, int) if values is None else np.unique(np.asarray(values), return_inverse=True)[1]
+
+
+def shrunk_correlation(S):
+    """The correlation matrix of the columns of S (P, k), shrunk toward the identity with Schäfer and Strimmer's
+    intensity (Stat. Appl. Genet. Mol. Biol. 4 (2005) 32, target "D"): a correlation estimated from few packings
+    is kept only as far as the packings support it. A column without variance is uncorrelated."""
+    P, k = S.shape
+    sd = S.std(axis=0, ddof=1)
+    live = sd > 0
+    R = np.eye(k)
+    if k < 2 or live.sum() < 2:
+        return R
+    X = (S[:, live] - S[:, live].mean(axis=0)) / sd[live]
+    W = X[:, :, None] * X[:, None, :]                       # (P, k', k')
+    r = W.sum(axis=0) / (P - 1)
+    var_r = P / (P - 1) ** 3 * ((W - W.mean(axis=0)) ** 2).sum(axis=0)
+    off = ~np.eye(live.sum(), dtype=bool)
+    lam = float(np.clip(var_r[off].sum() / max((r[off] ** 2).sum(), 1e-300), 0.0, 1.0))
+    R[np.ix_(live, live)] = np.where(off, (1 - lam) * r, 1.0)
+    return R
+
+
+def _shrunk(v, dof):
+    """Variances estimated with ``dof`` degrees of freedom each, shrunk toward their common level on a log scale,
+    where an estimate's noise is the same at every magnitude (var ln s² = ψ′(ν/2)): a James–Stein intensity
+    λ = n ψ′(ν/2) / Σ (ln s² − mean)², so that variances which truly differ (a slump's early reading scatters ten
+    times more than its final one) keep their level and variances alike are pooled. The shrunk part's level is
+    corrected for the log's bias (E ln s² = ln σ² + ψ(ν/2) − ln(ν/2)). Returns (shrunk variances, their degrees
+    of freedom: ν (1 + λ (n − 1)), from ν each when nothing is pooled to nν when all are)."""
+    v = np.asarray(v, float)
+    if len(v) < 2:
+        return v, float(dof)
+    lv = np.log(v)
+    spread = float(((lv - lv.mean()) ** 2).sum())
+    lam = float(np.clip(len(v) * special.polygamma(1, dof / 2) / spread, 0.0, 1.0)) if spread > 0 else 1.0
+    level = lv.mean() - (special.digamma(dof / 2) - math.log(dof / 2))
+    return np.exp(lam * level + (1 - lam) * lv), dof * (1 + lam * (len(v) - 1))
+
+
+def estimate_scatter(Y, groups=None, quantities=None):
     """:class:`Scatter` from the base ensemble Y (P packings, N observations), P >= 3, ``groups`` the run of each
-    observation. Per run, the relative deviations (y − ȳ)/|ȳ| give the common mode (one specimen moves all of a
-    run's observations: the signs of their first principal component — a taller slump is a narrower flow — and
-    loadings of equal size) and the rest as each observation's own variance, shrunk toward the run's mean own variance
-    with the Opgen-Rhein–Strimmer intensity (BMC Bioinformatics 8 (2007) S3) — few packings leave a single
-    observation's variance poorly known, the run's pooled one well."""
+    observation, ``quantities`` what it measures (default: a run measures one quantity). Per run, the relative
+    deviations (y − ȳ)/|ȳ| give each quantity's common mode (one specimen moves a quantity's readings together: the
+    signs of their first principal component and loadings of equal size, since an estimated shape would fit the
+    few packings' noise), the common modes' correlation (shrunk toward 0, :func:`shrunk_correlation`), and the
+    rest as each observation's own variance, shrunk toward the run's mean own variance with the
+    Opgen-Rhein–Strimmer intensity (BMC Bioinformatics 8 (2007) S3) — few packings leave a single observation's
+    variance poorly known, the run's pooled one well. A quantity read once has its variance in its common mode."""
     Y = np.asarray(Y, float)
     P, N = Y.shape
     if P < 3:
         raise ValueError(f"packing scatter needs at least 3 packings, got {P}")
-    labels = np.zeros(N, int) if groups is None else np.unique(np.asarray(groups), return_inverse=True)[1]
+    labels, kinds = _labels(groups, N), _labels(quantities, N)
     mean = Y.mean(axis=0)
     U = (Y - mean) / np.where(np.abs(mean) > 0, np.abs(mean), 1.0)
+    dof = P - 1
     runs = []
     for g in np.unique(labels):
         idx = np.flatnonzero(labels == g)
-        Ug = U[:, idx]
-        if len(idx) > 1:  # the loading's signs from the first principal component, its magnitudes equal: an
-            _, _, Vt = np.linalg.svd(Ug, full_matrices=False)  # estimated shape would fit the few packings' noise
-            loading = np.where(Vt[0] >= 0, 1.0, -1.0) * np.sign(Vt[0].sum() or 1.0) / math.sqrt(len(idx))
-        else:
-            loading = np.ones(1)
-        scores = Ug @ loading
-        E = Ug - np.outer(scores, loading)
-        common = max(float(scores.var(ddof=1)) - float(np.mean(E.var(axis=0, ddof=1))) / len(idx), 0.0) \
-            if len(idx) > 1 else 0.0
-        dof = P - 1
-        psi = np.maximum((E ** 2).sum(axis=0) / dof / (1 - 1 / len(idx) if len(idx) > 1 else 1), REL_FLOOR ** 2)
-        target = float(psi.mean())
-        spread = float(((psi - target) ** 2).sum())
-        lam = float(np.clip((2 * psi ** 2 / dof).sum() / spread, 0.0, 1.0)) if spread > 0 else 1.0
-        own = lam * target + (1 - lam) * psi
-        runs.append(RunScatter(idx, loading, common, own, dof * len(idx)))
+        factor = np.unique(kinds[idx], return_inverse=True)[1]
+        k = int(factor.max()) + 1
+        loading, scores, common = np.zeros(len(idx)), np.zeros((P, k)), np.zeros(k)
+        psi = np.full(len(idx), 1.0)                  # own variances in units of each reading's variance
+        scale = np.ones(len(idx))                     # each reading's packing sd (relative), shrunk
+        nu = math.inf                                 # how well the run's own variances are known (the least)
+        for q in range(k):
+            cols = np.flatnonzero(factor == q)
+            Uq = U[:, idx[cols]]
+            n = len(cols)
+            if n > 1:  # in units of each reading's sd: a fast early reading and a settled final one load alike
+                v, known = _shrunk(Uq.var(axis=0, ddof=1), dof)
+                scale[cols], nu = np.sqrt(np.maximum(v, REL_FLOOR ** 2)), min(nu, known)
+                Zq = Uq / scale[cols]
+                _, _, Vt = np.linalg.svd(Zq, full_matrices=False)  # signs from the first principal component
+                lq = np.where(Vt[0] >= 0, 1.0, -1.0) * np.sign(Vt[0].sum() or 1.0) / math.sqrt(n)
+            else:
+                Zq, lq = Uq, np.ones(1)
+            loading[cols], scores[:, q] = lq, Zq @ lq
+            E = Zq - np.outer(scores[:, q], lq)
+            if n > 1:
+                common[q] = max(float(scores[:, q].var(ddof=1)) - float(np.mean(E.var(axis=0, ddof=1))) / n, 0.0)
+                psi[cols] = np.maximum((E ** 2).sum(axis=0) / dof / (1 - 1 / n), REL_FLOOR ** 2)
+            else:
+                common[q], psi[cols] = float(scores[:, q].var(ddof=1)), 0.0
+        shared = np.bincount(factor)[factor] > 1       # observations whose quantity has an own part to shrink
+        own = np.full(len(idx), REL_FLOOR ** 2)
+        if shared.any():
+            v, known = _shrunk(psi[shared], dof)
+            own[shared], nu = np.maximum(v * scale[shared] ** 2, REL_FLOOR ** 2), min(nu, known)
+        loading = loading * scale
+        sd = np.sqrt(common)
+        runs.append(RunScatter(idx, factor, loading, shrunk_correlation(scores) * np.outer(sd, sd), own,
+                               nu if math.isfinite(nu) else float(dof)))
     return Scatter(runs, P)
 
 
@@ -163,16 +241,33 @@ class Response:
                 ((1 - w) * self._s[k] + w * self._s[k + 1]) ** 2)
 
 
+def _solve(K, v):
+    """(K⁻¹v, ln det K) for a stack of small systems K (..., k, k), v (..., k) whose determinants are positive
+    (K = I + τΦA, similar to a positive definite matrix): written out for k = 1 and 2, the fits' inner loop."""
+    k = K.shape[-1]
+    if k == 1:
+        return v / K[..., 0], np.log(K[..., 0, 0])
+    if k == 2:
+        a, b, c, d = K[..., 0, 0], K[..., 0, 1], K[..., 1, 0], K[..., 1, 1]
+        det = a * d - b * c
+        return np.stack([d * v[..., 0] - b * v[..., 1], a * v[..., 1] - c * v[..., 0]], axis=-1) / det[..., None], np.log(det)
+    return np.linalg.solve(K, v[..., None])[..., 0], np.linalg.slogdet(K)[1]
+
+
 class Likelihood:
     """The measured data against the ensemble: deviance and χ² of a predicted vector (module doc).
 
     ``measured``: an object with ``residuals(predicted)`` (extrudem.diagnosis.Measured: bounds that hold leave no
     residual); ``sigma_meas`` (N,); ``mean`` ȳ (N,); ``scatter``: :class:`Scatter`. Each run's specimen is its own:
-    the covariance is block-diagonal by run, and in each run the common mode's scale τ_c² (ν = P − 1) and the own
-    variances' scale τ_o² (ν_own) are marginalised on their own posteriors (``marginalise`` False: both at 1)."""
+    the covariance is block-diagonal by run, C = M + τ_c² G Φ Gᵀ with M diagonal (measurement, signature and the own
+    variances at scale τ_o²), and in each run the common modes' scale τ_c² (ν = P − 1) and the own variances' scale
+    τ_o² (ν_own) are marginalised on their own posteriors (``marginalise`` False: both at 1). Each observation loads
+    one common mode, so GᵀM⁻¹G is diagonal and each run's Woodbury update is a k × k system (k: its quantities)."""
 
-    def __init__(self, measured, sigma_meas, mean, scatter, nodes=QUANTILE_NODES, own_nodes=OWN_NODES, marginalise=True):
+    def __init__(self, measured, sigma_meas, mean, scatter, nodes=QUANTILE_NODES, own_nodes=OWN_NODES, marginalise=True,
+                 deviations=None):
         self.measured, self.mean, self.scatter = measured, np.asarray(mean, float), scatter
+        self.deviations = None if deviations is None else np.asarray(deviations, float)  # (P, N): y − ȳ per packing
         self.var_meas = np.asarray(sigma_meas, float) ** 2
         self.n = len(self.mean)
         self.inflate = 1.0 + 1.0 / scatter.packings      # the data's specimen and our mean's error
@@ -187,27 +282,42 @@ class Likelihood:
         scale = np.abs(self.mean[self.order])
         self.g = np.concatenate([r.loading for r in scatter.runs]) * scale
         self.own = self.inflate * np.concatenate([r.own for r in scatter.runs]) * scale ** 2
-        self.common = self.inflate * np.array([r.common for r in scatter.runs])
+        # the common modes: run r's quantity j is column j of a (runs, k) layout padded with zeros
+        self.k = max(len(r.common) for r in scatter.runs)
+        self.Phi = np.zeros((len(sizes), self.k, self.k))
+        for i, r in enumerate(scatter.runs):
+            self.Phi[i, :len(r.common), :len(r.common)] = self.inflate * r.common
+        slot = np.concatenate([i * self.k + r.factor for i, r in enumerate(scatter.runs)])  # (N,) in run order
+        self.modes = np.zeros((self.n, len(sizes) * self.k))
+        self.modes[np.arange(self.n), slot] = 1.0
         tau_own = np.array([r.dof_own / stats.chi2.ppf(qo, r.dof_own) if marginalise else np.ones(1)
                             for r in scatter.runs]).T                       # (own nodes, runs)
         self.tau_own = np.repeat(tau_own, self.sizes, axis=1)               # (own nodes, N)
 
-    def _sums(self, delta, extra):
+    def _per_mode(self, x):
+        """Sums of x (..., N in run order) over each common mode: (..., runs, k)."""
+        return (x @ self.modes).reshape(x.shape[:-1] + (len(self.sizes), self.k))
+
+    def _residual(self, delta, extra):
         r = self.measured.residuals(self.mean + delta)[self.order]
         d = (self.var_meas + (0.0 if extra is None else np.asarray(extra, float)))[self.order]
-        M = d[None, :] + self.tau_own * self.own[None, :]                   # (own nodes, N): the diagonal part
+        return r, d
 
-        def per_run(x):
-            return np.add.reduceat(x, self.starts, axis=-1)
-        return per_run(r * r / M), per_run(self.g * r / M), per_run(self.g * self.g / M), per_run(np.log(M))
+    def _gaussian(self, r, M, tau):
+        """−2 ln N per run: diagonal M (..., N), common modes at scales ``tau`` (c,) → (c, ..., runs)."""
+        rMr = np.add.reduceat(r * r / M, self.starts, axis=-1)
+        logM = np.add.reduceat(np.log(M), self.starts, axis=-1)
+        b = self._per_mode(self.g * r / M)                                  # (..., runs, k)
+        A = self._per_mode(self.g * self.g / M)                             # (..., runs, k): GᵀM⁻¹G's diagonal
+        tP = tau.reshape((-1,) + (1,) * (b.ndim - 2) + (1, 1, 1)) * self.Phi  # (c, ..., runs, k, k)
+        x, logdet = _solve(np.eye(self.k) + tP * A[..., None, :], (tP @ b[..., None])[..., 0])
+        return rMr + logM - np.einsum("...i,...i->...", b, x) + logdet + self.sizes * math.log(2 * math.pi)
 
     def deviance(self, delta, extra=None):
         """−2 ln L of the prediction ȳ + ``delta`` with extra independent variance ``extra`` (N,)."""
-        rMr, gMr, gMg, logM = self._sums(delta, extra)                      # (own nodes, runs)
-        c = self.tau_common[:, None, None] * self.common[None, None, :]     # (common nodes, 1, runs)
-        denom = 1.0 + c * gMg[None]                                         # (common, own, runs)
-        logn = -0.5 * (rMr[None] - c * gMr[None] ** 2 / denom + logM[None] + np.log(denom)
-                       + self.sizes * math.log(2 * math.pi))
+        r, d = self._residual(delta, extra)
+        M = d[None, :] + self.tau_own * self.own[None, :]                   # (own nodes, N): the diagonal part
+        logn = -0.5 * self._gaussian(r, M, self.tau_common)                 # (common nodes, own nodes, runs)
         # log of the mean over the nodes, per run (scipy's logsumexp costs 5x this here, in the fits' inner loop)
         top = logn.max(axis=(0, 1))
         log_mean = top + np.log(np.exp(logn - top).mean(axis=(0, 1)))
@@ -215,14 +325,32 @@ class Likelihood:
 
     def chi2(self, delta, extra=None):
         """rᵀ C⁻¹ r at the estimated scales (τ² = 1)."""
-        r = self.measured.residuals(self.mean + delta)[self.order]
-        d = (self.var_meas + (0.0 if extra is None else np.asarray(extra, float)))[self.order]
+        r, d = self._residual(delta, extra)
         M = d + self.own
+        b, A = self._per_mode(self.g * r / M), self._per_mode(self.g * self.g / M)
+        x, _ = _solve(np.eye(self.k) + self.Phi * A[..., None, :], (self.Phi @ b[..., None])[..., 0])
+        return float(np.sum(np.add.reduceat(r * r / M, self.starts)) - np.sum(b * x))
 
-        def per_run(x):
-            return np.add.reduceat(x, self.starts)
-        gMr, gMg = per_run(self.g * r / M), per_run(self.g * self.g / M)
-        return float(np.sum(per_run(r * r / M) - self.common * gMr ** 2 / (1 + self.common * gMg)))
+    def direction_inflation(self, delta):
+        """How much more the ensemble's own packings scatter along a candidate's direction than C says: with
+        w = C⁻¹Δ (C at τ² = 1), the ratio of wᵀVw, V the measurement's variance plus (1 + 1/P) the packings' sample
+        covariance run by run (the sandwich: what the P deviations themselves show along w), to wᵀCw = ΔᵀC⁻¹Δ.
+        A few-parameter C estimated from few packings under-weights some contrasts (a slump's early readings against
+        its final one): along them the likelihood-ratio statistic is inflated by this factor. 1 without the
+        ensemble's deviations."""
+        if self.deviations is None:
+            return 1.0
+        C = np.diag(self.var_meas) + self.inflate * self.scatter.absolute(self.mean)
+        w = np.linalg.solve(C, np.asarray(delta, float))
+        naive = float(w @ np.asarray(delta, float))
+        if naive <= 0:
+            return 1.0
+        D = self.deviations
+        robust = float(w @ (self.var_meas * w))
+        for r in self.scatter.runs:
+            proj = D[:, r.index] @ w[r.index]
+            robust += self.inflate * float(proj.var(ddof=1))
+        return robust / naive
 
     def sigma(self, extra=None):
         """Each observation's standard deviation at τ² = 1 (the diagonal of C)."""

@@ -1,0 +1,93 @@
+"""How often do the diagnosis's 68 / 95 % intervals hold the hidden strength, and is the hidden effect named first,
+on YADE's data made on packings the diagnosing ensemble never uses?
+
+The design, fixed before its first run (2026-12-17): the eight hidden cases of bench/hidden_campaign.py (each
+effect at a weak and a strong physical value, fixed 2026-12-15 with their reasons there), each on ``--replicates``
+data packings 41, 42, ... (beyond the null bench's pool 1..40, so in no ensemble), with the case's noise; case i,
+replicate j is diagnosed against the null bench's ensemble rotation 1 + (i + j) mod 4 (bench/null_calibration.py:
+the probe seeds 1-3 and five drawn from its pool), with the default probes and ``--refine`` rounds. Reported per
+dataset: top-1, claimed, the hidden effect's fit and intervals; overall: top-1 rate and the coverage of the 68 and
+95 % intervals with their binomial 95 % ranges. The same OUT as the null bench shares its runs.
+
+    python3 bench/hidden_coverage.py --preset test --replicates 3 --refine 0 --out /tmp/null-calibration
+"""
+import argparse
+import sys
+import time
+from pathlib import Path
+
+from scipy import stats
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "py"))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from extrudem import diagnose, effects, synth  # noqa: E402
+from extrudem.results import write_json  # noqa: E402
+from hidden_campaign import HIDDEN  # noqa: E402
+from null_calibration import ensembles  # noqa: E402
+
+FIRST_DATA_SEED = 41
+
+
+def binomial_range(k, n):
+    """Clopper-Pearson 95 % range of a rate with k of n."""
+    return (0.0 if k == 0 else float(stats.beta.ppf(0.025, k, n - k + 1)),
+            1.0 if k == n else float(stats.beta.ppf(0.975, k + 1, n - k)))
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--preset", default="test")
+    ap.add_argument("--replicates", type=int, default=3)
+    ap.add_argument("--pool", type=int, default=40, help="the null bench's pool (its ensembles)")
+    ap.add_argument("--refine", type=int, default=0)
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--out", required=True)
+    a = ap.parse_args()
+    root = Path(a.out).resolve()
+    catalogue = effects.catalogue_via_yade()
+    rotations = ensembles(a.pool, 8, 4, diagnose.PROBE_SEEDS)
+    cases = []
+    for i, (name, x, noise) in enumerate(HIDDEN):
+        for j in range(a.replicates):
+            seed = FIRST_DATA_SEED + i * a.replicates + j
+            cases.append((f"{name}={x:g}-{seed}", name, x, noise, seed, rotations[(i + j) % len(rotations)]))
+    t0 = time.time()
+    made = synth.synth_many([({n: {catalogue[n].attribute: x}}, root / "hidden" / label, root / "keys" / f"{label}.json",
+                              seed, noise) for label, n, x, noise, seed, _ in cases], 0.0, 1, a.preset,
+                            work=root / "runs", workers=a.workers)
+    t1 = time.time()
+    rows = []
+    for r, seeds in rotations:
+        mine = [(c, m) for c, m in zip(cases, made) if c[5][0] == r]
+        found = diagnose.diagnose_many([(m[0], root / "hidden-diagnosis" / c[0]) for c, m in mine], a.preset,
+                                       seeds=seeds, refine=a.refine, runs=root / "runs", workers=a.workers,
+                                       reports=False, catalogue=catalogue, progress=None)
+        for ((label, name, x, noise, seed, _), _), d in zip(mine, found):
+            fit = next(c for c in d["candidates"] if c["effects"] == [name])
+            rows.append({"case": label, "effect": name, "strength": x, "noise": noise, "data_seed": seed,
+                         "rotation": r, "claimed": d["claimed"], "strengths": d["strengths"],
+                         "top1": d["claimed"][:1] == [name], "fit": fit["strengths"][0], "interval68": fit["interval"],
+                         "interval95": fit["interval95"], "in68": fit["interval"][0] <= x <= fit["interval"][1],
+                         "in95": fit["interval95"][0] <= x <= fit["interval95"][1], "p": fit["p_value"],
+                         "chi2_before": d["chi2_before"], "chi2_after": d["chi2_after"], "n": d["observations"]})
+    t2 = time.time()
+    n = len(rows)
+    summary = {"preset": a.preset, "replicates": a.replicates, "refine": a.refine, "synth_s": round(t1 - t0),
+               "diagnose_s": round(t2 - t1), "datasets": n, "rows": rows}
+    for key in ("top1", "in68", "in95"):
+        k = sum(r[key] for r in rows)
+        summary[key] = {"count": k, "rate": k / n, "range95": binomial_range(k, n)}
+    write_json(root / "hidden-coverage.json", summary)
+    print("| case | claimed | fit (68 % / 95 %) | in 68 / 95 |")
+    print("|---|---|---|---|")
+    for r in rows:
+        print(f"| {r['case']} | {', '.join(f'{e} {s:.3g}' for e, s in zip(r['claimed'], r['strengths'])) or 'none'} | "
+              f"{r['fit']:.3g} ({r['interval68'][0]:.3g}-{r['interval68'][1]:.3g} / {r['interval95'][0]:.3g}-"
+              f"{r['interval95'][1]:.3g}) | {'y' if r['in68'] else 'n'} / {'y' if r['in95'] else 'n'} |")
+    for key in ("top1", "in68", "in95"):
+        s = summary[key]
+        print(f"{key}: {s['count']} of {n} ({s['rate']:.0%}; 95 % range {s['range95'][0]:.0%}-{s['range95'][1]:.0%})")
+
+
+if __name__ == "__main__":
+    main()
