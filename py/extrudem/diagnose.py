@@ -310,7 +310,8 @@ def _finish(c, catalogue, runs, where, progress, tolerance, seconds, run_count):
         "packings_needed": getattr(c, "packings_needed", None), "packing_share": getattr(c, "packing_share", None),
         "observations": n, "seed_scatter": c.groups_scatter,
         "sigma": [[list(k), s] for k, s in sigma.items()],
-        "common_scatter": {diagnosis.quantity(c.obs[run.index[list(run.factor).index(q)]]): math.sqrt(run.common[q, q])
+        "common_scatter": {diagnosis.quantity(c.obs[run.index[list(run.factor).index(q)]]):  # relative, rms over readings
+                           math.sqrt(float(np.mean(run.loading[run.factor == q] ** 2)) * run.common[q, q])
                            for run in c.scatter.runs for q in range(len(run.common))},
         "failing": [_row(o, p, s) for o, p, res, s in zip(c.obs, c.p0, c.r0, c.sigma) if abs(res) > s],
         "findings": [f.__dict__ for f in c.findings],
