@@ -288,7 +288,7 @@ def test_the_inflation_along_a_direction_is_what_the_packings_show_beyond_the_co
             return predicted - mean
     delta = mean * np.array([0.05, -0.05, 0.0, 0.02, 0.0, 0.01, 0.0])
     fitting = ensemble.Likelihood(Data(), sigma, mean, s, deviations=Y - mean)
-    assert fitting.direction_inflation(delta) == pytest.approx(1.0, abs=0.05)
+    assert fitting.direction_inflation(delta)[0] == pytest.approx(1.0, abs=0.05)
     contrast = np.zeros(7)
     contrast[:2] = [1.0, -1.0]
     extra = 0.06 * np.random.default_rng(9).standard_normal((4000, 1)) * contrast * mean
@@ -296,8 +296,10 @@ def test_the_inflation_along_a_direction_is_what_the_packings_show_beyond_the_co
     C = np.diag(sigma ** 2) + (1 + 1 / 4000) * s.absolute(mean)
     w = np.linalg.solve(C, delta)
     E = 0.06 ** 2 * np.outer(contrast * mean, contrast * mean)
-    assert missed.direction_inflation(delta) == pytest.approx(1 + (1 + 1 / 4000) * (w @ E @ w) / (w @ delta), rel=0.08)
-    assert missed.direction_inflation(delta) > 1.5
+    assert missed.direction_inflation(delta)[0] == pytest.approx(1 + (1 + 1 / 4000) * (w @ E @ w) / (w @ delta), rel=0.08)
+    assert missed.direction_inflation(delta)[0] > 1.5
+    # Welch-Satterthwaite: the packings' part known to P - 1 = 3999, the measurement's exactly: at least 3999
+    assert missed.direction_inflation(delta)[1] >= 3999
     f = diagnosis.Fit(("x",), (1.0,), 0.0, 7, 12.0, inflation=2.0, reference_dof=7.0)
     assert f.p_value() == pytest.approx(stats.f.sf(6.0, 1, 7))  # the drop over the inflation, against F(1, 7)
 

@@ -71,11 +71,11 @@ def test_the_dataset_does_not_reveal_the_hidden_effect(campaign):
 # (95 % 4.47-5.82; chi2 621.2 -> 8.9) pass; Herschel-Bulkley fails as below.
 # Session 16 (the scatter per quantity and the test along the fit's direction, extrudem.ensemble / diagnosis; the
 # suite's runs of session 15 re-diagnosed, refinement runs added where the new fits asked): wall slip 1500 -> 3520
-# (95 % 1229-6641; chi2 353.0 -> 20.7) and thixotropy 5 -> 5.36 (95 % 4.47-6.53; chi2 940.1 -> 6.8) pass;
-# Herschel-Bulkley fails as below; the three null sets get no claim (best p 0.15, 0.52, 0.78).
+# (95 % 1370-5839; chi2 353.0 -> 20.7) and thixotropy 5 -> 5.36 (95 % 4.55-6.25; chi2 940.1 -> 6.8) pass;
+# Herschel-Bulkley fails as below; the three null sets get no claim (best p 0.12, 0.50, 0.77).
 FAILS = {
-    "herschel-bulkley": "no claim: the best, rolling resistance at 0.027 (p = 0.027), then herschel-bulkley itself at "
-                        "-0.451 (95 % interval -0.7 to 0.22, p = 0.11; chi2 before 29.3 for N = 16; session 16; "
+    "herschel-bulkley": "no claim: the best, rolling resistance at 0.027 (p = 0.0059), then herschel-bulkley itself at "
+                        "-0.451 (95 % interval -0.7 to 0.121, p = 0.088; chi2 before 29.3 for N = 16; session 16; "
                         "p = 0.018 in session 15, 0.37-0.40 before): shear thinning at n - 1 = -0.4 barely moves the "
                         "`test` observables beyond what the packing alone moves them",
 }
@@ -94,7 +94,7 @@ def test_a_hidden_effect_is_named_its_strength_inside_the_95_interval_and_chi2_a
 
 
 # null-201 was a false claim until session 15 (thixotropy at 0.755, p = 0.0023 against 0.0025; session 14:
-# Herschel-Bulkley, p = 0.0011); with the test along the fit's direction (session 16) it gets none (best p 0.15).
+# Herschel-Bulkley, p = 0.0011); with the test along the fit's direction (session 16) it gets none (best p 0.12).
 NULL_FAILS = {}
 
 

@@ -14,14 +14,15 @@ Conventions (residual = model − measurement, SI):
   under-weight the very contrast an effect makes (on YADE's `test` packings, a slump's early readings against its
   final one: bench/null_calibration.py). So the drop in deviance is divided by the *inflation* along the fit's
   direction — how much more the P packings themselves scatter along w = C⁻¹Δ than C says (a sandwich,
-  extrudem.ensemble.Likelihood.direction_inflation) — and referred to F(k, P − 1) instead of χ²(k), since that
-  scatter is known to P − 1 degrees of freedom. Without the ensemble's deviations both are the plain ones.
+  extrudem.ensemble.Likelihood.direction_inflation) — and referred to F(k, ν) instead of χ²(k), ν the degrees of
+  freedom that scatter is known to (Welch–Satterthwaite: P − 1 where the packings dominate, more where the
+  measurement does). Without the ensemble's deviations both are the plain ones.
 * **Fit.** The strength minimising the deviance −2 ln L; pairs of effects with their responses added; 68 / 95 %
-  intervals where the deviance is within inflation × F(1, P − 1)'s 68 / 95 % quantile of its minimum (profile
+  intervals where the deviance is within inflation × F(1, ν)'s 68 / 95 % quantile of its minimum (profile
   likelihood; 1 and 3.84 when the inflation is 1 and P is large). χ² (rᵀC⁻¹r at the estimated scatter) is
   reported beside it.
 * **Verdict.** A candidate is claimed when the likelihood-ratio test against the model without it (the drop in
-  deviance over the inflation, ~ F(1, P − 1) for one added parameter) gives p below ALPHA divided by the number of
+  deviance over the inflation, ~ F(1, ν) for one added parameter) gives p below ALPHA divided by the number of
   candidates (Bonferroni: no effect is invented by trying many). Candidates are ranked by the Bayesian information
   criterion BIC = deviance + k ln N (k added parameters), which charges for each. Claimed candidates whose BIC
   lies within 2 of the best (Kass & Raftery's "not worth more than a bare mention") cannot be told apart.
@@ -207,7 +208,7 @@ def _reference(likelihood, delta):
     """(inflation, reference degrees of freedom) of a fit whose response is ``delta``."""
     if getattr(likelihood, "deviations", None) is None:
         return 1.0, math.inf
-    return likelihood.direction_inflation(delta), float(likelihood.scatter.dof)
+    return likelihood.direction_inflation(delta)
 
 
 def _interval(cost, grid, values, s, level):

@@ -332,25 +332,26 @@ class Likelihood:
         return float(np.sum(np.add.reduceat(r * r / M, self.starts)) - np.sum(b * x))
 
     def direction_inflation(self, delta):
-        """How much more the ensemble's own packings scatter along a candidate's direction than C says: with
-        w = C⁻¹Δ (C at τ² = 1), the ratio of wᵀVw, V the measurement's variance plus (1 + 1/P) the packings' sample
-        covariance run by run (the sandwich: what the P deviations themselves show along w), to wᵀCw = ΔᵀC⁻¹Δ.
-        A few-parameter C estimated from few packings under-weights some contrasts (a slump's early readings against
-        its final one): along them the likelihood-ratio statistic is inflated by this factor. 1 without the
-        ensemble's deviations."""
+        """(inflation, ν): how much more the ensemble's own packings scatter along a candidate's direction than C
+        says, and how well that is known. With w = C⁻¹Δ (C at τ² = 1): the ratio of wᵀVw, V the measurement's
+        variance plus (1 + 1/P) the packings' sample covariance run by run (the sandwich: what the P deviations
+        themselves show along w), to wᵀCw = ΔᵀC⁻¹Δ; ν by Welch–Satterthwaite, (a + b)² / (b² / (P − 1)) with a and b
+        the measurement's and the packings' parts of wᵀVw: P − 1 where the packings dominate, more where the
+        measurement does. A few-parameter C estimated from few packings under-weights some contrasts (a slump's
+        early readings against its final one): along them the likelihood-ratio statistic is inflated by this
+        factor. (1, ∞) without the ensemble's deviations."""
         if self.deviations is None:
-            return 1.0
+            return 1.0, math.inf
+        delta = np.asarray(delta, float)
         C = np.diag(self.var_meas) + self.inflate * self.scatter.absolute(self.mean)
-        w = np.linalg.solve(C, np.asarray(delta, float))
-        naive = float(w @ np.asarray(delta, float))
+        w = np.linalg.solve(C, delta)
+        naive = float(w @ delta)
         if naive <= 0:
-            return 1.0
-        D = self.deviations
-        robust = float(w @ (self.var_meas * w))
-        for r in self.scatter.runs:
-            proj = D[:, r.index] @ w[r.index]
-            robust += self.inflate * float(proj.var(ddof=1))
-        return robust / naive
+            return 1.0, math.inf
+        a = float(w @ (self.var_meas * w))
+        b = sum(self.inflate * float((self.deviations[:, r.index] @ w[r.index]).var(ddof=1)) for r in self.scatter.runs)
+        nu = (a + b) ** 2 / (b ** 2 / self.scatter.dof) if b > 0 else math.inf
+        return (a + b) / naive, nu
 
     def sigma(self, extra=None):
         """Each observation's standard deviation at τ² = 1 (the diagonal of C)."""
