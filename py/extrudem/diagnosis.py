@@ -137,11 +137,11 @@ class Fit:
     chi2: float = math.nan   # rᵀC⁻¹r at the fit, at the estimated packing scatter
     baseline_chi2: float = math.nan
     candidates: int = 1      # how many were tried (for the Bonferroni level)
-    interval: tuple = ()     # one effect: the strengths with deviance within 1 of the best (a 68 % interval)
-    interval95: tuple = ()   # one effect: within χ²₁'s 95 % quantile, 3.84, of the best (a 95 % interval)
+    interval: tuple = ()     # one effect: deviance within inflation × F(1, ν)'s 68 % quantile of the best (χ²₁: 1)
+    interval95: tuple = ()   # one effect: the same at 95 % (χ²₁: 3.84)
     span: tuple = ()         # one effect: the strengths its response covers (the fit's range)
     inflation: float = 1.0   # the ensemble's own scatter along the fit's direction over the likelihood's
-    reference_dof: float = math.inf  # degrees of freedom of that scatter (P − 1): an F reference, not χ²
+    reference_dof: float = math.inf  # degrees of freedom of that scatter (Welch–Satterthwaite): F, not χ²
 
     @property
     def k(self):
@@ -161,8 +161,8 @@ class Fit:
 
     def p_value(self, reference_deviance=None, dof=None):
         """Likelihood-ratio test against ``reference_deviance`` (default: the base model), ``dof`` added parameters:
-        the drop in deviance divided by the ``inflation`` along the fit's direction, referred to F(k, ν) with the
-        ensemble's ν = P − 1 (the variance along that direction is known to ν degrees of freedom), or to χ²(k)."""
+        the drop in deviance divided by the ``inflation`` along the fit's direction, referred to F(k, ν) with ν
+        ``reference_dof`` (the degrees of freedom the variance along that direction is known to), or to χ²(k)."""
         ref = self.baseline_deviance if reference_deviance is None else reference_deviance
         k = dof or self.k
         drop = max(ref - self.deviance, 0.0) / max(self.inflation, 1e-300)
@@ -190,7 +190,7 @@ def fit_one(likelihood, response, candidates=1):
     best = optimize.minimize_scalar(cost, bounds=(lo, hi), method="bounded",
                                     options={"xatol": 1e-7 * (response.high - response.low)})
     x, c = (float(best.x), float(best.fun)) if best.fun < values[k] else (float(grid[k]), float(values[k]))
-    inflation, nu = _reference(likelihood, response(x)[0])
+    inflation, nu = likelihood.direction_inflation(response(x)[0])
     return Fit((response.effect,), (x,), c, likelihood.n, cost(0.0), likelihood.chi2(*response(x)),
                likelihood.chi2(np.zeros(likelihood.n)), candidates,
                _interval(cost, grid, values, x, c + inflation * _level(ONE_SIGMA, nu)),
@@ -202,13 +202,6 @@ def _level(coverage, nu):
     """The rise of the deviance that bounds a ``coverage`` interval of one parameter: χ²(1)'s quantile (1 and
     3.84 at 68 and 95 %), F(1, ν)'s where the variance along the fit is known to ν degrees of freedom."""
     return float(stats.f.ppf(coverage, 1, nu) if math.isfinite(nu) else stats.chi2.ppf(coverage, 1))
-
-
-def _reference(likelihood, delta):
-    """(inflation, reference degrees of freedom) of a fit whose response is ``delta``."""
-    if getattr(likelihood, "deviations", None) is None:
-        return 1.0, math.inf
-    return likelihood.direction_inflation(delta)
 
 
 def _interval(cost, grid, values, s, level):
@@ -251,9 +244,10 @@ def fit_pair(likelihood, res_a, res_b, candidates=1, alone=None):
         if best.fun < cost(x):
             x = clip(best.x)
     (da, va), (db, vb) = res_a(x[0]), res_b(x[1])
+    inflation, nu = likelihood.direction_inflation(da + db)
     return Fit((res_a.effect, res_b.effect), (float(x[0]), float(x[1])), cost(x), likelihood.n, cost((0.0, 0.0)),
                likelihood.chi2(da + db, va + vb), likelihood.chi2(np.zeros(likelihood.n)), candidates,
-               inflation=_reference(likelihood, da + db)[0], reference_dof=_reference(likelihood, da + db)[1])
+               inflation=inflation, reference_dof=nu)
 
 
 @dataclass

@@ -132,9 +132,10 @@ def estimate_scatter(Y, groups=None, quantities=None):
     deviations (y − ȳ)/|ȳ| give each quantity's common mode (one specimen moves a quantity's readings together: the
     signs of their first principal component and loadings of equal size, since an estimated shape would fit the
     few packings' noise), the common modes' correlation (shrunk toward 0, :func:`shrunk_correlation`), and the
-    rest as each observation's own variance, shrunk toward the run's mean own variance with the
-    Opgen-Rhein–Strimmer intensity (BMC Bioinformatics 8 (2007) S3) — few packings leave a single observation's
-    variance poorly known, the run's pooled one well. A quantity read once has its variance in its common mode."""
+    rest as each observation's own variance. Each reading's scale and the own variances are shrunk toward their
+    common level on a log scale (:func:`_shrunk`) — few packings leave a single observation's variance poorly
+    known, the pooled one well, and variances that truly differ keep their level. A quantity read once has its
+    variance in its common mode."""
     Y = np.asarray(Y, float)
     P, N = Y.shape
     if P < 3:
@@ -212,7 +213,7 @@ class Response:
         relative to the base's mean: a few packings give each observation a poorly known variance of its own."""
         mean = np.abs(np.mean(list(base_by_seed.values()), axis=0))
         mean = np.where(mean > 0, mean, 1.0)
-        labels = np.zeros(len(mean), int) if groups is None else np.unique(np.asarray(groups), return_inverse=True)[1]
+        labels = _labels(groups, len(mean))
         xs, ds, vs = [], [], []
         for x, runs in sorted(probes.items()):
             if len(runs) < 2:
