@@ -9,6 +9,8 @@
 # OUT/calibration.json: F_max,comp [N], the factor over the starting value (what other scenarios and
 # presets take as --comp-factor), the yield height [m], the band profile. --checkpoint-every S: the packing saved
 # every S simulated seconds into OUT, a rerun resumes it (as in slump.py; -1: the preset's, 0.5 s at `paper`).
+# --scale F: the coarse-graining factor instead of the preset's (1: real sizes, up to 6; a resolution study), the
+# preset's other settings kept.
 import sys
 
 from yade import O
@@ -17,14 +19,14 @@ from extrudem import calibration, checkpoint, results, scenario_io
 from extrudem.experiments import slump
 
 args = scenario_io.arguments("calibrate.py", dict(mix="M1", preset="test", seed=1, out="results/calibration",
-                                                                checkpoint_every=-1.0), sys.argv[1:])
+                                                                checkpoint_every=-1.0, scale=0.0), sys.argv[1:])
 if scenario_io.finished(args.out, "calibration.json"):
     print(f"calibrate: {args.out}/calibration.json exists; nothing to do")
     checkpoint.Checkpoint(args.out, 0).clear()  # a run killed between its result and its clean-up
     sys.exit(0)
-saves = scenario_io.checkpoints(args, slump.preset(args.preset)["checkpoint_every"])
+saves = scenario_io.checkpoints(args, slump.preset(args.preset, args.scale)["checkpoint_every"])
 handle = slump.build(O, args.mix, args.preset, seed=args.seed, data_dir=args.data_dir, comp_factor=args.comp_factor,
-                     checkpoint=saves, resumed=saves.resume(O))
+                     checkpoint=saves, resumed=saves.resume(O), scale=args.scale)
 c = handle.concrete
 specimen = handle.region.below(c.fill_height)
 forces = handle.forces_before_lift

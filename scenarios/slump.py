@@ -7,8 +7,10 @@
 # --data DIR: a dataset's mixes (default: the paper's); --comp-factor: F_max,comp as a multiple of the
 # von Mises starting value (the calibration's result); --effects "wall-slip=20,...": effects on;
 # --packings DIR: reuse the packing made with the same arguments (effects aside) from DIR, or save it there;
-# --checkpoint-every S: save the run every S simulated seconds into OUT, and a rerun resumes from the last save
-# (-1: the preset's, 0.5 s at `paper`, none at `test` and `quick`; 0: none; extrudem.checkpoint).
+# --scale F: the coarse-graining factor instead of the preset's (1: real sizes, up to 6; a resolution study), the
+# preset's other settings kept; --checkpoint-every S: save the run every S simulated seconds into OUT, and a rerun
+# resumes from the last save (-1: the preset's, 0.5 s at `paper`, none at `test` and `quick`; 0: none;
+# extrudem.checkpoint).
 # Writes OUT/slump.json (slump, slump flow [m], mass, porosity, run data) and
 # OUT/contact_forces.csv (height [m], normal force [N] of every contact before the lift).
 import sys
@@ -19,15 +21,15 @@ from extrudem import checkpoint, results, scenario_io
 from extrudem.experiments import slump
 
 args = scenario_io.arguments("slump.py", dict(mix="M1", preset="test", seed=1, out="results/slump", vtk=0,
-                                                            checkpoint_every=-1.0), sys.argv[1:])
+                                                            checkpoint_every=-1.0, scale=0.0), sys.argv[1:])
 if scenario_io.finished(args.out, "slump.json"):
     print(f"slump: {args.out}/slump.json exists; nothing to do")
     checkpoint.Checkpoint(args.out, 0).clear()  # a run killed between its result and its clean-up
     sys.exit(0)
-saves = scenario_io.checkpoints(args, slump.preset(args.preset)["checkpoint_every"])
+saves = scenario_io.checkpoints(args, slump.preset(args.preset, args.scale)["checkpoint_every"])
 handle = scenario_io.resumed_or_packed(O, "slump", args, saves, lambda resumed: slump.build(
     O, args.mix, args.preset, seed=args.seed, data_dir=args.data_dir, comp_factor=args.comp_factor,
-    checkpoint=saves, resumed=resumed))
+    checkpoint=saves, resumed=resumed, scale=args.scale))
 result = slump.run(O, handle, effects=args.effect_spec, checkpoint=saves)
 result.update(mix=args.mix, preset=args.preset, seed=args.seed, comp_factor=args.comp_factor,
               max_comp_force_N=handle.concrete.material.maxCompForce, effects=args.effects, units="SI (m, kg, s, N)",

@@ -1,6 +1,7 @@
 """Slump test at the `test` preset: mass conserved, slump falling as the yield stress rises."""
 import math
 
+import numpy as np
 import pytest
 
 from extrudem import hcss, mix
@@ -68,7 +69,28 @@ def test_bad_preset_and_mix_are_rejected_before_building(O):
         slump.build(O, "M1", "fast")
     with pytest.raises(ValueError, match=r"mix='M7'"):
         slump.build(O, "M7", "test")
+    for bad in (0.5, 6.5):  # a resolution study's factor: 1 (real sizes) to 6
+        with pytest.raises(ValueError, match=rf"scale={bad}: must be 1 to 6"):
+            slump.build(O, "M1", "test", scale=bad)
     assert len(O.bodies) == 0
+
+
+def test_a_scale_replaces_the_presets_coarse_graining_and_nothing_else():
+    """The resolution study's override (bench/resolution.py): the sizes at the factor asked, the preset's settling
+    and times kept; none or 0 is the preset's own."""
+    quick = slump.preset("quick")
+    assert slump.preset("quick", None) == quick and slump.preset("quick", 0) == quick
+    fine = slump.preset("quick", 2.0)
+    assert fine.pop("scale") == 2.0 and quick.pop("scale") == 3.0
+    assert fine == quick
+    sizes = {f: mix.core_sizes(mix.get_mix("M1"), slump.CONE_VOLUME, scale=f, seed=1) for f in (2.0, 4.0)}
+    # the cores scale with the factor (the largest at most 4.75 mm times it), and at each factor the shells fill the
+    # cone to the porosity 0.1 (Sec. 3.3.1), with about 8 times the particles at half the factor
+    for f, s in sizes.items():
+        assert max(s.diameters) <= f * 4.75e-3 + 1e-12 and max(s.diameters) > 0.8 * f * 4.75e-3
+        solid = float(np.sum(4 / 3 * math.pi * (s.diameters / 2 + s.shell_thickness) ** 3))
+        assert solid == pytest.approx(0.9 * slump.CONE_VOLUME, rel=1e-3)
+    assert 6 < len(sizes[2.0].diameters) / len(sizes[4.0].diameters) < 10
 
 
 def test_a_paste_that_squeezes_still_fills_the_cone_and_weighs_the_concrete(O):

@@ -41,13 +41,16 @@ def cmd_slump(args):
     import subprocess
     from pathlib import Path
 
+    from .experiments import slump
     from .results import read_json
     from .scene import check_comp_factor
     if args.comp_factor is not None:
         check_comp_factor(args.comp_factor, "--comp-factor")
+    if args.scale is not None:
+        slump.preset(args.preset, args.scale)  # refused before anything runs
     runtime.run_setup(quiet=True)
     env = runtime.yade_environment()
-    common = ["--mix", args.mix, "--preset", args.preset, "--seed", args.seed]
+    common = ["--mix", args.mix, "--preset", args.preset, "--seed", args.seed, "--scale", args.scale or 0.0]
     factor = args.comp_factor
     if factor is None:
         calibration = Path(args.out) / "calibration"
@@ -270,6 +273,9 @@ def build_parser():
     s.add_argument("--comp-factor", type=float, default=None,
                    help="F_max,comp as a multiple of the von Mises starting value, in (0, 1000] "
                         "(default: calibrate it first, the paper's Sec. 3.3.1)")
+    s.add_argument("--scale", type=float, default=None,
+                   help="coarse-graining factor instead of the preset's, 1 (real sizes) to 6, the preset's other "
+                        "settings kept: a resolution study (bench/resolution.py)")
     s.set_defaults(func=cmd_slump)
 
     s = sub.add_parser("extrude", help="piston extrusion through a nozzle; writes extrusion.json and force.csv in --out")

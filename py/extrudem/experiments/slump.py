@@ -23,6 +23,7 @@ from .. import continuum, packing, scene, walls
 from .. import mix as mixes
 from ..observables import LENGTH, Observable
 from ..presets import check as check_preset
+from ..validate import require
 from . import Experiment, Section, value_at
 
 # ASTM C143 slump cone [m] (Sec. 2.2)
@@ -47,8 +48,21 @@ PRESETS = {
 }
 
 
-def preset(name):
-    return dict(PRESETS[check_preset(name)])
+# A resolution study's coarse-graining factors between the presets' (issue 15): 1 the real sizes, 6 about 130 particles
+# in the cone (fewer hold no force chain to calibrate on)
+SCALE_RANGE = (1.0, 6.0)
+
+
+def preset(name, scale=None):
+    """The preset's settings; ``scale``: its coarse-graining factor replaced (None or 0: the preset's own), every
+    other setting kept."""
+    settings = dict(PRESETS[check_preset(name)])
+    if scale:
+        low, high = SCALE_RANGE
+        require("scale", scale, low <= scale <= high,
+                f"{low:g} to {high:g} (1: real sizes; 0 or none: the preset's {settings['scale']:g})")
+        settings["scale"] = float(scale)
+    return settings
 
 
 @dataclass
@@ -64,16 +78,18 @@ class Slump:
 
 
 def build(omega, mix_name="M1", preset_name="test", seed=1, rheology=None, max_comp_force=None,
-          material_overrides=None, watchdog=None, data_dir=None, comp_factor=1.0, checkpoint=None, resumed=None):
+          material_overrides=None, watchdog=None, data_dir=None, comp_factor=1.0, checkpoint=None, resumed=None,
+          scale=None):
     """Base, cone and settled concrete in ``omega``. ``mix_name``: a paper mix, a mix of the dataset
     in ``data_dir``, or a mix.Mix; ``rheology`` replaces the mix's (a hcss.Rheology),
     ``max_comp_force`` [N] the starting F_max,comp (a calibrated value), or
     ``comp_factor`` times the von Mises value (scene.concrete_material). ``checkpoint``: an
     extrudem.checkpoint.Checkpoint that also saves the packing as it goes; ``resumed``: the handle it resumed,
-    whose packing (in the scene already loaded) is then carried on."""
+    whose packing (in the scene already loaded) is then carried on. ``scale``: a coarse-graining factor other than the
+    preset's (a resolution study), the preset's other settings kept."""
     from yade import utils
     watchdog = watchdog or scene.Watchdog(f"slump {mix_name}")
-    settings = preset(preset_name)
+    settings = preset(preset_name, scale)
     handle = resumed
     if handle is None:
         mix = mixes.get_mix(mix_name, rheology, data_dir)

@@ -1,0 +1,118 @@
+"""The slump against the coarse-graining factor (issue 15's resolution study): each mix calibrated (Sec. 3.3.1)
+and slumped at several factors and packings, so that a trend with the resolution is read against the packing
+scatter.
+
+Every run is ``extrudem slump --scale F`` (its calibration on the same packing seed, then the test with that
+factor), with the ``quick`` preset's other settings (settling tolerance, fill and flow times): only the sizes move.
+The presets' own factors are 4 (``test``) and 3 (``quick``); 1 is the paper's real sizes.
+
+    python3 bench/resolution.py --mix M1 --scales 4 3 2.5 2 --seeds 1 2 3 --out /tmp/resolution
+    python3 bench/resolution.py --table --out /tmp/resolution        # the table of what has finished
+
+Runs go through extrudem.campaign (two at a time here, one OpenMP thread each; on a Dask cluster with
+EXTRUDEM_SCHEDULER); a rerun skips what is done and resumes nothing half-done (a slump at these sizes has no
+checkpoints). Per factor: the calibrated F_max,comp factor, the slump and the slump flow (mean, sd and each
+packing), the particles, the steps and the wall time of each run (a time is clean only when nothing else ran).
+"""
+import argparse
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "py"))
+from extrudem import campaign, runtime  # noqa: E402
+from extrudem.results import write_json  # noqa: E402
+from extrudem.experiments import slump  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+# Table 2 and Sec. 4.2: measured slump / slump flow, and the paper's model's [mm]
+PAPER = {"M1": ((140, 230), (163, 238)), "M2": ((155, 270), None), "M3": ((160, 275), None)}
+
+
+def folder(out, mix, scale, seed):
+    return Path(out) / mix / f"scale-{scale:g}" / f"seed-{seed}"
+
+
+def jobs(out, mixes, scales, seeds):
+    made = []
+    for mix in mixes:
+        for scale in scales:
+            slump.preset("quick", scale)  # refused before anything runs
+            for seed in seeds:
+                where = folder(out, mix, scale, seed)
+                argv = [ROOT / "bin" / "extrudem", "slump", "--mix", mix, "--preset", "quick", "--seed", seed,
+                        "--scale", scale, "--out", where]
+                made.append(campaign.Job(f"{mix}-scale{scale:g}-seed{seed}", "", [], str(where), "slump.json",
+                                         argv=argv, estimate=60 * (3.0 / scale) ** 4))
+    return made
+
+
+def _times(out, mix, scale, seed, result):
+    whole = _read_times(out).get(str(folder(out, mix, scale, seed)))
+    return f"{result['wall_time_s']:.0f}; " + (f"{whole:.0f}" if whole else "?")
+
+
+def _read_times(out):
+    f = Path(out) / "times.json"
+    return json.loads(f.read_text()) if f.is_file() else {}
+
+
+def table(out):
+    rows = []
+    for mix_dir in sorted(Path(out).glob("M*")):
+        for scale_dir in sorted(mix_dir.glob("scale-*"), key=lambda p: -float(p.name[6:])):
+            runs = []
+            for seed_dir in sorted(scale_dir.glob("seed-*")):
+                f, c = seed_dir / "slump.json", seed_dir / "calibration" / "calibration.json"
+                if f.is_file() and c.is_file():
+                    runs.append((int(seed_dir.name[5:]), json.loads(c.read_text()), json.loads(f.read_text())))
+            if runs:
+                rows.append((mix_dir.name, float(scale_dir.name[6:]), runs))
+    print("| mix | factor | packings | F_max,comp factor | slump [mm] | slump flow [mm] | particles | "
+          "steps (slump) | wall s (the slump test; the whole job) |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    for mix, scale, runs in rows:
+        def stat(values, digits=0):
+            v = np.asarray(values, float)
+            sd = f" ± {v.std(ddof=1):.{digits}f}" if len(v) > 1 else ""
+            return f"{v.mean():.{digits}f}{sd} ({' / '.join(f'{x:.{digits}f}' for x in v)})"
+        print(f"| {mix} | {scale:g} | {len(runs)} (seeds {', '.join(str(s) for s, _, _ in runs)}) | "
+              f"{stat([c['comp_factor'] for _, c, _ in runs], 2)} | {stat([1e3 * r['slump_m'] for *_, r in runs])} | "
+              f"{stat([1e3 * r['slump_flow_m'] for *_, r in runs])} | {stat([r['particles'] for *_, r in runs])} | "
+              f"{stat([r['steps'] for *_, r in runs])} | "
+              f"{' / '.join(_times(out, mix, scale, seed, r) for seed, _, r in runs)} |")
+    for mix, (measured, model) in PAPER.items():
+        if any(m == mix for m, *_ in rows):
+            print(f"\n{mix}: measured slump / flow {measured[0]} / {measured[1]} mm (Table 2)"
+                  + (f"; the paper's model {model[0]} / {model[1]} mm (Sec. 4.2)" if model else ""))
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(prog="resolution.py")
+    parser.add_argument("--mix", nargs="+", default=["M1"])
+    parser.add_argument("--scales", type=float, nargs="+", default=[4.0, 3.0, 2.5, 2.0])
+    parser.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
+    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--out", required=True)
+    parser.add_argument("--table", action="store_true", help="only print the table of the finished runs")
+    args = parser.parse_args(argv)
+    if not args.table:
+        env = dict(runtime.yade_environment(), OMP_NUM_THREADS="1")
+        plan = jobs(args.out, args.mix, args.scales, args.seeds)
+        # the finest first: the longest runs start while the others fill the second core
+        plan.sort(key=lambda j: -j.estimate)
+        try:
+            outcomes = campaign.run(plan, workers=args.workers, env=env, progress=lambda line: print(line, flush=True))
+        except campaign.CampaignError as e:
+            print(e, file=sys.stderr)
+            outcomes = []
+        times = _read_times(args.out)
+        times.update({o.job.out: o.seconds for o in outcomes if o.status == "done"})
+        write_json(Path(args.out) / "times.json", times)
+    table(args.out)
+
+
+if __name__ == "__main__":
+    main()
