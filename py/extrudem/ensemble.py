@@ -6,15 +6,18 @@ Conventions (SI; residual = model − measurement; N observations in use):
 * **Ensemble.** The base model runs at P packing seeds: Y (P, N). Its mean ȳ estimates the model's
   expectation; the measured specimen is one more random arrangement, independent of ours.
 * **Packing scatter** (:func:`estimate_scatter`). Run by run (one run, one specimen), the relative deviations
-  (y − ȳ)/|ȳ| of the P packings give each quantity of the run a common mode (the specimen moves a slump's
-  readings together, a piston force's samples together: signs from their first principal component, loadings of
-  equal size), the correlation of the run's common modes (a slump's height and its spread, a force and the
-  extruded mass: estimated and shrunk toward 0), their covariance with ν = P − 1 degrees of freedom, and each
-  observation's own variance (shrunk toward the run's mean). S = D R D, D = diag(|ȳ|), in the quantity's units;
-  different runs are independent (the measured specimens of different tests are).
+  (y − ȳ)/|ȳ| of the P packings give each quantity of the run (a slump's heights, its spreads, a piston's forces:
+  ``extrudem.diagnosis.quantity``) a common mode (one specimen moves a quantity's readings together; loadings in
+  units of each reading's own scatter, signs from the first principal component), the correlation of the run's
+  common modes (estimated and shrunk toward 0), their covariance with ν = P − 1 degrees of freedom, and each
+  observation's own variance; scales and own variances shrunk toward their level on a log scale. S = D R D,
+  D = diag(|ȳ|), in the quantity's units; different runs are independent (the measured specimens of different
+  tests are).
 * **Signature** (:class:`Response`). Each probe (an effect at strength x_j) runs on a subset of the base's seeds
-  (common random numbers): the paired differences y(x_j, p) − y(0, p) have mean Δ_j and a variance of that mean
-  v_j = var_p / P_j (their own uncertainty; var_p pooled over the run's observations, relative to the base).
+  (common random numbers): the paired differences y(x_j, p) − y(0, p) have mean Δ_j and a variance var_p across
+  the packings (pooled over the run's observations, relative to the base): packings respond differently to an
+  effect, and the measured specimen is one more packing, so it carries that interaction too. The signature's
+  variance is (1 + 1/P_j) var_p: the measured specimen's own response about our mean, and our mean's error.
   Between probes Δ is interpolated linearly in x through (0, 0), its variance as the square of the interpolated
   standard deviation (neighbouring probes share packings, so their errors are positively correlated: this is the
   upper bound). Strengths outside the probed span are not fitted.
@@ -187,7 +190,7 @@ def estimate_scatter(Y, groups=None, quantities=None):
 @dataclass
 class Response:
     """How the ensemble moves with one effect's strength: probe strengths (non-zero, either sign), the mean paired
-    difference to the base at each (m, N) and the variance of that mean (m, N)."""
+    difference to the base at each (m, N) and its variance as a prediction of one more specimen (m, N)."""
     effect: str
     strengths: np.ndarray
     deltas: np.ndarray
@@ -209,8 +212,9 @@ class Response:
     @classmethod
     def from_runs(cls, effect, base_by_seed, probes, groups=None):
         """``base_by_seed`` {seed: (N,)}; ``probes`` {strength: {seed: (N,)}} on seeds of the base (CRN), at least
-        two each. The variance of a mean paired difference is pooled over the observations of one run (``groups``),
-        relative to the base's mean: a few packings give each observation a poorly known variance of its own."""
+        two each. The paired differences' variance is pooled over the observations of one run (``groups``), relative
+        to the base's mean (a few packings give each observation a poorly known variance of its own), and counted
+        (1 + 1/P_j) times: the measured specimen's own response and our mean's error (module doc)."""
         mean = np.abs(np.mean(list(base_by_seed.values()), axis=0))
         mean = np.where(mean > 0, mean, 1.0)
         labels = _labels(groups, len(mean))
@@ -223,7 +227,9 @@ class Response:
             pooled = np.array([rel[labels == g].mean() for g in labels])
             xs.append(x)
             ds.append(diff.mean(axis=0))
-            vs.append(pooled * mean ** 2 / len(diff))
+            # one more specimen's paired difference about our mean: its own interaction with the effect (the
+            # packings respond differently) and our mean's error
+            vs.append(pooled * mean ** 2 * (1.0 + 1.0 / len(diff)))
         return cls(effect, xs, ds, vs)
 
     @property
