@@ -73,11 +73,19 @@ def test_the_dataset_does_not_reveal_the_hidden_effect(campaign):
 # suite's runs of session 15 re-diagnosed, refinement runs added where the new fits asked): wall slip 1500 -> 3520
 # (95 % 1370-5839; chi2 353.0 -> 20.7) and thixotropy 5 -> 5.36 (95 % 4.55-6.25; chi2 940.1 -> 6.8) pass;
 # Herschel-Bulkley fails as below; the three null sets get no claim (best p 0.12, 0.50, 0.77).
+# Session 17 (the signature's variance counts the measured specimen's own response, (1 + 1/P_j) var_p; the suite's runs
+# re-diagnosed): wall slip 1500 -> 3290 (95 % 1205-5908; chi2 353.0 -> 14.2) passes; thixotropy is claimed at 5.12
+# (95 % 4.11-6.41) but its chi2 after falls below the band, as below; Herschel-Bulkley fails as below (rolling
+# resistance p = 0.0064, Herschel-Bulkley p = 0.094); the null sets get no claim (best p 0.12, 0.51, 0.76).
 FAILS = {
-    "herschel-bulkley": "no claim: the best, rolling resistance at 0.027 (p = 0.0059), then herschel-bulkley itself at "
-                        "-0.451 (95 % interval -0.7 to 0.121, p = 0.088; chi2 before 29.3 for N = 16; session 16; "
-                        "p = 0.018 in session 15, 0.37-0.40 before): shear thinning at n - 1 = -0.4 barely moves the "
-                        "`test` observables beyond what the packing alone moves them",
+    "herschel-bulkley": "no claim: the best, rolling resistance at 0.023 (p = 0.0064), then herschel-bulkley itself at "
+                        "-0.395 (95 % interval -0.7 to 0.144, p = 0.094; chi2 before 29.3 for N = 16; session 17; "
+                        "p = 0.088 in session 16, 0.018 in session 15, 0.37-0.40 before): shear thinning at n - 1 = -0.4 "
+                        "barely moves the `test` observables beyond what the packing alone moves them",
+    "thixotropy": "claimed first at 5.12 (95 % interval 4.11-6.41, holding 5), but chi2 after 3.88 lies below the 95 % "
+                  "band 6.26-27.49 of chi2(15) (session 17): the signature's variance, estimated from the 2 probe "
+                  "packings (1 degree of freedom) and counted (1 + 1/2) times for the measured specimen's own response, "
+                  "overstates this specimen's scatter (session 16, with our mean's error alone: 5.36, chi2 6.8, passing)",
 }
 
 
