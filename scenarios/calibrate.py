@@ -7,7 +7,8 @@
 # the dynamic yield stress, and averages the largest forces of the 10 mm band there (10 mm x the
 # preset's coarse-graining factor). Writes
 # OUT/calibration.json: F_max,comp [N], the factor over the starting value (what other scenarios and
-# presets take as --comp-factor), the yield height [m], the band profile. --checkpoint-every S: the packing saved
+# presets take as --comp-factor), the yield height [m], the band profile; OUT/contact_forces.csv: height [m] and
+# normal force [N] of every contact of the packing (the paper's Fig. 7). --checkpoint-every S: the packing saved
 # every S simulated seconds into OUT, a rerun resumes it (as in slump.py; -1: the preset's, 0.5 s at `paper`).
 # --scale F: the coarse-graining factor instead of the preset's (1: real sizes, up to 6; a resolution study), the
 # preset's other settings kept.
@@ -39,6 +40,7 @@ result.update(mix=args.mix, preset=args.preset, seed=args.seed, starting_force_N
               comp_factor=args.comp_factor * result["max_comp_force_N"] / start,
               specimen_height_m=specimen.z_top, band_m=band, pfc_porosity=c.pfc_porosity, particles=len(c.ids),
               density_kg_m3=c.mix.density, units="SI (m, kg, s, N)", **saves.provenance())
+scenario_io.write_csv(f"{args.out}/contact_forces.csv", ["height_m", "normal_force_N"], forces)
 results.write_json(f"{args.out}/calibration.json", result)
 saves.clear()
 print(f"calibrate {args.mix} ({args.preset}): yield height {result['yield_height_m']:.3f} m, F_max,comp "

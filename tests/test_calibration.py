@@ -53,6 +53,9 @@ def test_calibrate_runs_the_four_steps_with_a_simulation_callback():
     band = np.floor(z / 0.01)
     top10 = np.sort(f[np.floor(h / 0.01) == band])[::-1][:10]
     assert result["max_comp_force_N"] == pytest.approx(top10.mean())
+    # the band's population: 5000 heights uniform over 300 mm, so about 167 in a 10 mm band
+    assert result["band_contacts"] == int(np.sum(np.floor(h / 0.01) == band))
+    assert 120 < result["band_contacts"] < 215
 
 
 def _yade(script, *args):

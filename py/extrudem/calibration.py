@@ -12,6 +12,8 @@
 All in SI units.
 """
 
+import math
+
 import numpy as np
 from scipy.optimize import brentq
 
@@ -66,5 +68,10 @@ def calibrate(mix, simulate, band=0.010, top=10, height=0.3, r_bottom=0.1, r_top
     z = yield_height(mix.rheology.dynamic_yield_stress, mix.density, height, r_bottom, r_top)
     heights, forces = simulate(mix)
     f = calibrated_force(heights, forces, z, band, top)
+    bands = band_peak_forces(heights, forces, band, top)
+    centre = min(bands, key=lambda b: abs(b[0] - z))[0]
+    # how many contacts the top ``top`` were taken from: the statistic reaches further into the force distribution's
+    # tail the more the band holds (finer particles: a resolution study's question)
+    held = int(np.sum(np.floor(np.asarray(heights, float) / band) == math.floor(centre / band)))
     return {"yield_height_m": z, "stress_at_yield_height_Pa": cone_stress(z, mix.density, height, r_bottom, r_top),
-            "bands": band_peak_forces(heights, forces, band, top), "max_comp_force_N": f}
+            "bands": bands, "max_comp_force_N": f, "band_contacts": held}
