@@ -16,6 +16,7 @@ packing), the particles, the steps and the wall time of each run (a time is clea
 """
 import argparse
 import json
+import math
 import sys
 from pathlib import Path
 
@@ -59,6 +60,20 @@ def _read_times(out):
     return json.loads(f.read_text()) if f.is_file() else {}
 
 
+def band_population(seed_dir, calibration, scale):
+    """(contacts in the calibration's band at Z_y, top-10 mean / band mean) from the calibration packing's contact
+    forces (calibrate.py writes them since session 17) or else the slump's packing (made at the calibrated factor: the
+    same band, another packing state); marked "s" when from the slump's."""
+    for f, mark in ((seed_dir / "calibration" / "contact_forces.csv", ""), (seed_dir / "contact_forces.csv", "s")):
+        if f.is_file():
+            z, F = np.loadtxt(f, delimiter=",", skiprows=1, ndmin=2).T
+            band = 0.010 * scale
+            k = np.floor(z / band)
+            F = np.sort(F[k == math.floor(calibration["yield_height_m"] / band)])[::-1]
+            return len(F), (F[:10].mean() / F.mean() if len(F) else math.nan), mark
+    return 0, math.nan, "?"
+
+
 def table(out):
     rows = []
     for mix_dir in sorted(Path(out).glob("M*")):
@@ -70,19 +85,24 @@ def table(out):
                     runs.append((int(seed_dir.name[5:]), json.loads(c.read_text()), json.loads(f.read_text())))
             if runs:
                 rows.append((mix_dir.name, float(scale_dir.name[6:]), runs))
-    print("| mix | factor | packings | F_max,comp factor | slump [mm] | slump flow [mm] | particles | "
-          "steps (slump) | wall s (the slump test; the whole job) |")
-    print("|---|---|---|---|---|---|---|---|---|")
+    print("| mix | factor | packings | F_max,comp factor | contacts in the band at Z_y | its top 10 / its mean | "
+          "slump [mm] | slump flow [mm] | particles | steps (slump) | wall s (the slump test; the whole job) |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
     for mix, scale, runs in rows:
         def stat(values, digits=0):
             v = np.asarray(values, float)
             sd = f" ± {v.std(ddof=1):.{digits}f}" if len(v) > 1 else ""
             return f"{v.mean():.{digits}f}{sd} ({' / '.join(f'{x:.{digits}f}' for x in v)})"
+        bands = [band_population(folder(out, mix, scale, seed), c, scale) for seed, c, _ in runs]
+        marks = "".join(sorted({b[2] for b in bands}))
         print(f"| {mix} | {scale:g} | {len(runs)} (seeds {', '.join(str(s) for s, _, _ in runs)}) | "
-              f"{stat([c['comp_factor'] for _, c, _ in runs], 2)} | {stat([1e3 * r['slump_m'] for *_, r in runs])} | "
+              f"{stat([c['comp_factor'] for _, c, _ in runs], 2)} | {stat([b[0] for b in bands])}{marks} | "
+              f"{stat([b[1] for b in bands], 2)} | {stat([1e3 * r['slump_m'] for *_, r in runs])} | "
               f"{stat([1e3 * r['slump_flow_m'] for *_, r in runs])} | {stat([r['particles'] for *_, r in runs])} | "
               f"{stat([r['steps'] for *_, r in runs])} | "
               f"{' / '.join(_times(out, mix, scale, seed, r) for seed, _, r in runs)} |")
+    print("\n(s: the band counted in the slump's packing, made at the calibrated factor; the calibration's own packing "
+          "is counted where calibrate.py saved its forces)")
     for mix, (measured, model) in PAPER.items():
         if any(m == mix for m, *_ in rows):
             print(f"\n{mix}: measured slump / flow {measured[0]} / {measured[1]} mm (Table 2)"

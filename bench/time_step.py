@@ -7,7 +7,7 @@
 #
 #   bin/yade-extrudem -j1 -n -x bench/time_step.py --scenario slump --preset test --safety 0.2 0.4 --seeds 1 2 3
 #   bin/yade-extrudem -j1 -n -x bench/time_step.py --scenario extrusion --preset test --nozzle 20 --safety 0.2 0.4
-#       [--core-ratio 10 3] [--set shear_ratio=0.25] [--json out.json]
+#       [--core-ratio 10 3] [--set shear_ratio=0.25] [--effects wall-slip=338.8] [--json out.json]
 #
 # Prints one line per run (observables, steps, wall seconds, or the watchdog's message when it blew up) and writes
 # them to --json; the mean, the scatter over the packings and Welch's t per setting: bench/time_step_table.py
@@ -21,7 +21,7 @@ import time
 
 from yade import O
 
-from extrudem import hcss, scenario_io
+from extrudem import effects, hcss, scenario_io
 from extrudem.experiments import extrusion, slump
 
 parser = argparse.ArgumentParser(prog="time_step.py")
@@ -33,6 +33,7 @@ parser.add_argument("--comp-factor", type=float, default=13.7, help="F_max,comp 
 parser.add_argument("--safety", type=float, nargs="+", default=[0.2])
 parser.add_argument("--core-ratio", type=float, nargs="+", default=[10.0])
 parser.add_argument("--set", dest="settings", nargs="*", default=[], metavar="NAME=VALUE")
+parser.add_argument("--effects", default="", help='effects switched on for the test, as scenarios take them: "wall-slip=338.8"')
 parser.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
 parser.add_argument("--json", help="write every run's figures here")
 args = parser.parse_args(sys.argv[1:])
@@ -47,7 +48,8 @@ for text in args.settings:
         attributes["frictionAngle"] = math.atan(float(value))
     else:
         attributes[name] = float(value)
-setting = " ".join(args.settings) or "defaults"
+effect_spec = effects.parse(args.effects)  # refused before any run
+setting = " ".join(args.settings + ([args.effects] if args.effects else [])) or "defaults"
 
 
 def with_settings(core_ratio):
@@ -64,11 +66,11 @@ def one_run(safety, core_ratio, seed):
     try:
         if args.scenario == "slump":
             handle = scenario_io.in_body_order(O, slump.build(O, args.mix, args.preset, seed=seed, comp_factor=args.comp_factor))
-            result = slump.run(O, handle)
+            result = slump.run(O, handle, effects=effect_spec)
         else:
             handle = scenario_io.in_body_order(O, extrusion.build(O, args.mix, args.nozzle, args.preset, seed=seed,
                                                                     comp_factor=args.comp_factor))
-            result = extrusion.run(O, handle)
+            result = extrusion.run(O, handle, effects=effect_spec)
             result["final_force_N"] = result["piston_force_N"][-1]
             result["extruded_g"] = 1e3 * result["extruded_mass_kg"][-1]
     except RuntimeError as e:  # the watchdog stopped it
