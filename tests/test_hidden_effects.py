@@ -11,10 +11,11 @@ first run (2026-12-15), strengths from the physics and not from the probes:
 * thixotropy 5 Pa/s, 3 % noise, packing 103: a printable mix's structuration rate (several Pa/s);
 * three null sets, packings 201-203, noise 2, 3 and 4 %.
 
-The diagnosis runs a reduced version of its defaults so that the campaign fits the suite (about 10 min on two
-cores): the base packings the data ask for, at most eight (default: ten), three probes per effect across its
-physical range on two packings (default: four on three), one refinement round (default: two). The full
-defaults on eight hidden cases and five null sets: ``bench/hidden_campaign.py`` (docs/diagnosis.md).
+The diagnosis runs a reduced version of its defaults so that the campaign fits the suite: the base packings the
+data ask for, at most eight (default: ten), three probes per effect across its physical range on two packings
+(default: four on three), no refinement round (default: two; since session 17, for the suite's time: refinement made
+about 45 of the module's 190 runs, and it is tested on the fake model of tests/test_diagnose_simulator.py). The
+full defaults on eight hidden cases and five null sets: ``bench/hidden_campaign.py`` (docs/diagnosis.md).
 
 Success, as issue 14 states it: the hidden effect ranked first and claimed, its strength inside the fit's 95 %
 interval, and χ² after the fit inside the 95 % band of χ²(N − 1); a null set: no claim. A case that fails stays
@@ -29,7 +30,7 @@ from extrudem import diagnose, effects, ledger, report, synth
 
 HIDDEN = {"wall-slip": (1500.0, 0.03, 101), "herschel-bulkley": (-0.4, 0.03, 102), "thixotropy": (5.0, 0.03, 103)}
 NULLS = {"null-201": (0.02, 201), "null-202": (0.03, 202), "null-203": (0.04, 203)}
-SETTINGS = dict(probe_seeds=(1, 2), probe_points=3, refine=1, most_packings=8)
+SETTINGS = dict(probe_seeds=(1, 2), probe_points=3, refine=0, most_packings=8)
 
 
 @pytest.fixture(scope="module")
@@ -74,15 +75,16 @@ def test_the_dataset_does_not_reveal_the_hidden_effect(campaign):
 # (95 % 1370-5839; chi2 353.0 -> 20.7) and thixotropy 5 -> 5.36 (95 % 4.55-6.25; chi2 940.1 -> 6.8) pass;
 # Herschel-Bulkley fails as below; the three null sets get no claim (best p 0.12, 0.50, 0.77).
 # Session 17 (the signature's variance counts the measured specimen's own response, (1 + 1/P_j) var_p; the suite's runs
-# re-diagnosed): wall slip 1500 -> 3290 (95 % 1205-5908; chi2 353.0 -> 14.2) passes; thixotropy is claimed at 5.12
-# (95 % 4.11-6.41) but its chi2 after falls below the band, as below; Herschel-Bulkley fails as below (rolling
-# resistance p = 0.0064, Herschel-Bulkley p = 0.094); the null sets get no claim (best p 0.12, 0.51, 0.76).
+# re-diagnosed): with one refinement round wall slip 1500 -> 3290 (95 % 1205-5908; chi2 353.0 -> 14.2) passes and
+# thixotropy 5 -> 5.12 (95 % 4.11-6.41, chi2 3.88); then without refinement (the setting since): wall slip 1500 -> 1980
+# (95 % 1146-6911; chi2 353.0 -> 17.0) passes; thixotropy is claimed at 5.06 (95 % 4.28-6.01) but its chi2 after falls
+# below the band, as below; Herschel-Bulkley fails as below; the null sets get no claim (best p 0.12, 0.51, 0.76).
 FAILS = {
-    "herschel-bulkley": "no claim: the best, rolling resistance at 0.023 (p = 0.0064), then herschel-bulkley itself at "
+    "herschel-bulkley": "no claim: the best, rolling resistance at 0.028 (p = 0.0071), then herschel-bulkley itself at "
                         "-0.395 (95 % interval -0.7 to 0.144, p = 0.094; chi2 before 29.3 for N = 16; session 17; "
                         "p = 0.088 in session 16, 0.018 in session 15, 0.37-0.40 before): shear thinning at n - 1 = -0.4 "
                         "barely moves the `test` observables beyond what the packing alone moves them",
-    "thixotropy": "claimed first at 5.12 (95 % interval 4.11-6.41, holding 5), but chi2 after 3.88 lies below the 95 % "
+    "thixotropy": "claimed first at 5.06 (95 % interval 4.28-6.01, holding 5), but chi2 after 3.32 lies below the 95 % "
                   "band 6.26-27.49 of chi2(15) (session 17): the signature's variance, estimated from the 2 probe "
                   "packings (1 degree of freedom) and counted (1 + 1/2) times for the measured specimen's own response, "
                   "overstates this specimen's scatter (session 16, with our mean's error alone: 5.36, chi2 6.8, passing)",
