@@ -74,6 +74,13 @@ def band_population(seed_dir, calibration, scale):
     return 0, math.nan, "?"
 
 
+def _welch(a, b):
+    """Welch's t of the means of a and b (nan with fewer than 2 in either)."""
+    if len(a) < 2 or len(b) < 2:
+        return math.nan
+    return float((a.mean() - b.mean()) / math.sqrt(a.var(ddof=1) / len(a) + b.var(ddof=1) / len(b)))
+
+
 def table(out):
     rows = []
     for mix_dir in sorted(Path(out).glob("M*")):
@@ -101,6 +108,14 @@ def table(out):
               f"{stat([1e3 * r['slump_flow_m'] for *_, r in runs])} | {stat([r['particles'] for *_, r in runs])} | "
               f"{stat([r['steps'] for *_, r in runs])} | "
               f"{' / '.join(_times(out, mix, scale, seed, r) for seed, _, r in runs)} |")
+    for mix in sorted({m for m, *_ in rows}):
+        mine = sorted([(scale, runs) for m, scale, runs in rows if m == mix], key=lambda r: -r[0])
+        for (coarse, a), (fine, b) in zip(mine, mine[1:]):
+            parts = []
+            for key, label in (("slump_m", "slump"), ("slump_flow_m", "flow")):
+                x, y = (np.array([1e3 * r[key] for *_, r in runs]) for runs in (a, b))
+                parts.append(f"{label} {y.mean() - x.mean():+.0f} mm (Welch t {_welch(y, x):+.2f})")
+            print(f"{mix}: factor {coarse:g} -> {fine:g}: " + ", ".join(parts))
     print("\n(s: the band counted in the slump's packing, made at the calibrated factor; the calibration's own packing "
           "is counted where calibrate.py saved its forces)")
     for mix, (measured, model) in PAPER.items():
