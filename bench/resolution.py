@@ -132,6 +132,7 @@ def main(argv=None):
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--out", required=True)
     parser.add_argument("--table", action="store_true", help="only print the table of the finished runs")
+    parser.add_argument("--json", help="also write every finished run's figures here (bench/results/resolution-*.json)")
     args = parser.parse_args(argv)
     if not args.table:
         env = dict(runtime.yade_environment(), OMP_NUM_THREADS="1")
@@ -147,6 +148,23 @@ def main(argv=None):
         times.update({o.job.out: o.seconds for o in outcomes if o.status == "done"})
         write_json(Path(args.out) / "times.json", times)
     table(args.out)
+    if args.json:
+        write_json(args.json, runs_of(args.out))
+
+
+def runs_of(out):
+    """Every finished run's figures, a row each."""
+    rows = []
+    for f in sorted(Path(out).glob("M*/scale-*/seed-*/slump.json")):
+        r, c = json.loads(f.read_text()), json.loads((f.parent / "calibration" / "calibration.json").read_text())
+        scale = float(f.parent.parent.name[6:])
+        band, ratio, mark = band_population(f.parent, c, scale)
+        rows.append(dict(mix=r["mix"], scale=scale, seed=r["seed"], comp_factor=c["comp_factor"],
+                         band_contacts=band, band_top10_over_mean=ratio, band_counted_in="slump" if mark else "calibration",
+                         slump_m=r["slump_m"], slump_flow_m=r["slump_flow_m"], particles=r["particles"],
+                         steps=r["steps"], time_step_s=r["time_step_s"], wall_time_s=r["wall_time_s"],
+                         preset=r["preset"]))
+    return rows
 
 
 if __name__ == "__main__":
