@@ -35,6 +35,7 @@ parser.add_argument("--core-ratio", type=float, nargs="+", default=[10.0])
 parser.add_argument("--set", dest="settings", nargs="*", default=[], metavar="NAME=VALUE")
 parser.add_argument("--effects", default="", help='effects switched on for the test, as scenarios take them: "wall-slip=338.8"')
 parser.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
+parser.add_argument("--scale", type=float, default=0.0, help="slump: a coarse-graining factor instead of the preset's (0: its own)")
 parser.add_argument("--json", help="write every run's figures here")
 args = parser.parse_args(sys.argv[1:])
 
@@ -65,7 +66,8 @@ def one_run(safety, core_ratio, seed):
     t0 = time.time()
     try:
         if args.scenario == "slump":
-            handle = scenario_io.in_body_order(O, slump.build(O, args.mix, args.preset, seed=seed, comp_factor=args.comp_factor))
+            handle = scenario_io.in_body_order(O, slump.build(O, args.mix, args.preset, seed=seed, comp_factor=args.comp_factor,
+                                                                    scale=args.scale or None))
             result = slump.run(O, handle, effects=effect_spec)
         else:
             handle = scenario_io.in_body_order(O, extrusion.build(O, args.mix, args.nozzle, args.preset, seed=seed,
