@@ -53,12 +53,15 @@ def band_peak_forces(heights, forces, band=0.010, top=10):
     return out
 
 
+def _yield_band(bands, z_yield):
+    """(centre [m], band-peak force [N]) of the band of ``band_peak_forces`` nearest Z_y."""
+    require("contact forces", len(bands), len(bands) > 0, "some contacts in the cone")
+    return min(bands, key=lambda b: abs(b[0] - z_yield))
+
+
 def calibrated_force(heights, forces, z_yield, band=0.010, top=10):
     """Step 4: the band-peak force of the band holding Z_y."""
-    bands = band_peak_forces(heights, forces, band, top)
-    require("contact forces", len(bands), len(bands) > 0, "some contacts in the cone")
-    centre, value = min(bands, key=lambda b: abs(b[0] - z_yield))
-    return value
+    return _yield_band(band_peak_forces(heights, forces, band, top), z_yield)[1]
 
 
 def calibrate(mix, simulate, band=0.010, top=10, height=0.3, r_bottom=0.1, r_top=0.05):
@@ -67,9 +70,8 @@ def calibrate(mix, simulate, band=0.010, top=10, height=0.3, r_bottom=0.1, r_top
     Returns a dict with Z_y, tau at Z_y, the band profile and F_max,comp."""
     z = yield_height(mix.rheology.dynamic_yield_stress, mix.density, height, r_bottom, r_top)
     heights, forces = simulate(mix)
-    f = calibrated_force(heights, forces, z, band, top)
     bands = band_peak_forces(heights, forces, band, top)
-    centre = min(bands, key=lambda b: abs(b[0] - z))[0]
+    centre, f = _yield_band(bands, z)
     # how many contacts the top ``top`` were taken from: the statistic reaches further into the force distribution's
     # tail the more the band holds (finer particles: a resolution study's question)
     held = int(np.sum(np.floor(np.asarray(heights, float) / band) == math.floor(centre / band)))
