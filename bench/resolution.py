@@ -50,11 +50,6 @@ def jobs(out, mixes, scales, seeds):
     return made
 
 
-def _times(out, mix, scale, seed, result):
-    whole = _read_times(out).get(str(folder(out, mix, scale, seed)))
-    return f"{result['wall_time_s']:.0f}; " + (f"{whole:.0f}" if whole else "?")
-
-
 def _read_times(out):
     f = Path(out) / "times.json"
     return json.loads(f.read_text()) if f.is_file() else {}
@@ -82,44 +77,38 @@ def _welch(a, b):
 
 
 def table(out):
-    rows = []
-    for mix_dir in sorted(Path(out).glob("M*")):
-        for scale_dir in sorted(mix_dir.glob("scale-*"), key=lambda p: -float(p.name[6:])):
-            runs = []
-            for seed_dir in sorted(scale_dir.glob("seed-*")):
-                f, c = seed_dir / "slump.json", seed_dir / "calibration" / "calibration.json"
-                if f.is_file() and c.is_file():
-                    runs.append((int(seed_dir.name[5:]), json.loads(c.read_text()), json.loads(f.read_text())))
-            if runs:
-                rows.append((mix_dir.name, float(scale_dir.name[6:]), runs))
+    runs = runs_of(out)
+    times = _read_times(out)
+    groups = {}
+    for r in runs:
+        groups.setdefault((r["mix"], r["scale"]), []).append(r)
+    rows = sorted(groups.items(), key=lambda g: (g[0][0], -g[0][1]))
     print("| mix | factor | packings | F_max,comp factor | contacts in the band at Z_y | its top 10 / its mean | "
           "slump [mm] | slump flow [mm] | particles | steps (slump) | wall s (the slump test; the whole job) |")
     print("|---|---|---|---|---|---|---|---|---|---|---|")
-    for mix, scale, runs in rows:
-        def stat(values, digits=0):
-            v = np.asarray(values, float)
+    for (mix, scale), mine in rows:
+        def stat(key, digits=0, unit=1.0):
+            v = unit * np.array([r[key] for r in mine], float)
             sd = f" ± {v.std(ddof=1):.{digits}f}" if len(v) > 1 else ""
             return f"{v.mean():.{digits}f}{sd} ({' / '.join(f'{x:.{digits}f}' for x in v)})"
-        bands = [band_population(folder(out, mix, scale, seed), c, scale) for seed, c, _ in runs]
-        marks = "".join(sorted({b[2] for b in bands}))
-        print(f"| {mix} | {scale:g} | {len(runs)} (seeds {', '.join(str(s) for s, _, _ in runs)}) | "
-              f"{stat([c['comp_factor'] for _, c, _ in runs], 2)} | {stat([b[0] for b in bands])}{marks} | "
-              f"{stat([b[1] for b in bands], 2)} | {stat([1e3 * r['slump_m'] for *_, r in runs])} | "
-              f"{stat([1e3 * r['slump_flow_m'] for *_, r in runs])} | {stat([r['particles'] for *_, r in runs])} | "
-              f"{stat([r['steps'] for *_, r in runs])} | "
-              f"{' / '.join(_times(out, mix, scale, seed, r) for seed, _, r in runs)} |")
-    for mix in sorted({m for m, *_ in rows}):
-        mine = sorted([(scale, runs) for m, scale, runs in rows if m == mix], key=lambda r: -r[0])
+        marks = "".join(sorted({"s" if r["band_counted_in"] == "slump" else "" for r in mine}))
+        whole = [times.get(str(folder(out, mix, scale, r["seed"]))) for r in mine]
+        print(f"| {mix} | {scale:g} | {len(mine)} (seeds {', '.join(str(r['seed']) for r in mine)}) | "
+              f"{stat('comp_factor', 2)} | {stat('band_contacts')}{marks} | {stat('band_top10_over_mean', 2)} | "
+              f"{stat('slump_m', unit=1e3)} | {stat('slump_flow_m', unit=1e3)} | {stat('particles')} | {stat('steps')} | "
+              + " / ".join(f"{r['wall_time_s']:.0f}; " + (f"{w:.0f}" if w else "?") for r, w in zip(mine, whole)) + " |")
+    for mix in sorted({m for (m, _), _ in rows}):
+        mine = [(scale, group) for (m, scale), group in rows if m == mix]
         for (coarse, a), (fine, b) in zip(mine, mine[1:]):
             parts = []
             for key, label in (("slump_m", "slump"), ("slump_flow_m", "flow")):
-                x, y = (np.array([1e3 * r[key] for *_, r in runs]) for runs in (a, b))
+                x, y = (np.array([1e3 * r[key] for r in group]) for group in (a, b))
                 parts.append(f"{label} {y.mean() - x.mean():+.0f} mm (Welch t {_welch(y, x):+.2f})")
             print(f"{mix}: factor {coarse:g} -> {fine:g}: " + ", ".join(parts))
     print("\n(s: the band counted in the slump's packing, made at the calibrated factor; the calibration's own packing "
           "is counted where calibrate.py saved its forces)")
     for mix, (measured, model) in PAPER.items():
-        if any(m == mix for m, *_ in rows):
+        if any(m == mix for (m, _), _ in rows):
             print(f"\n{mix}: measured slump / flow {measured[0]} / {measured[1]} mm (Table 2)"
                   + (f"; the paper's model {model[0]} / {model[1]} mm (Sec. 4.2)" if model else ""))
 
@@ -153,10 +142,13 @@ def main(argv=None):
 
 
 def runs_of(out):
-    """Every finished run's figures, a row each."""
+    """Every finished run's figures (its slump and its calibration written), a row each."""
     rows = []
     for f in sorted(Path(out).glob("M*/scale-*/seed-*/slump.json")):
-        r, c = json.loads(f.read_text()), json.loads((f.parent / "calibration" / "calibration.json").read_text())
+        calibrated = f.parent / "calibration" / "calibration.json"
+        if not calibrated.is_file():
+            continue
+        r, c = json.loads(f.read_text()), json.loads(calibrated.read_text())
         scale = float(f.parent.parent.name[6:])
         band, ratio, mark = band_population(f.parent, c, scale)
         rows.append(dict(mix=r["mix"], scale=scale, seed=r["seed"], comp_factor=c["comp_factor"],
