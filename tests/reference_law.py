@@ -41,6 +41,7 @@ def particle_pair(m1, m2, r1, r2):
     rstar = 2 * r1 * r2 / (r1 + r2)
     x = 0.5 * (m1["liquidVolume"] + m2["liquidVolume"]) / rstar ** 3
     tau0 = 0.5 * (m1["dynamicYieldStress"] + m2["dynamicYieldStress"])
+    unit = 0.5 * (m1.get("eq3StressUnit", 1) + m2.get("eq3StressUnit", 1))  # Eq. 3 reads tau_0 in this unit [Pa]
     angle = 0.5 * (m1.get("contactAngle", 0) + m2.get("contactAngle", 0))
     core_r = 2 * R1 * R2 / (R1 + R2)
     peak = lambda m: m["maxCompForce"] if m.get("maxTensileForce", -1) < 0 else m["maxTensileForce"]
@@ -49,7 +50,7 @@ def particle_pair(m1, m2, r1, r2):
         ks=series(m1["shellKs"], m2["shellKs"]), hc=0.5 * (W1 + W2), total_shell=W1 + W2,
         f_comp=0.5 * (m1["maxCompForce"] + m2["maxCompForce"]), f_ten=0.5 * (peak(m1) + peak(m2)),
         f0=0.5 * (m1["tensileYieldForce"] + m2["tensileYieldForce"]),
-        d1=0.0375 * min(tau0 + 9, 18) * x * rstar, df=(1 + 0.5 * angle) * x ** (1 / 3) * rstar,
+        d1=0.0375 * min(tau0 / unit + 9, 18) * x * rstar, df=(1 + 0.5 * angle) * x ** (1 / 3) * rstar,
         area=math.pi * core_r ** 2,
         tau_s=0.5 * (m1["staticYieldStress"] + m2["staticYieldStress"]), tau_0=tau0,
         mu_p=0.5 * (m1["plasticViscosity"] + m2["plasticViscosity"]),

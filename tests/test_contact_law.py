@@ -69,6 +69,25 @@ def test_particle_pair_follows_the_documented_law_through_every_stage(O):
     assert peak == pytest.approx(-p.f_ten, rel=2e-3)  # the bridge's peak tension, at s = D_1
 
 
+def test_eq3_read_in_kpa_moves_the_bridge_peak_to_the_hand_worked_gap(O):
+    """Eq. 3 with tau_0 in kPa (eq3StressUnit=1000, docs/contact-law.md's open choice): the bridge's tension
+    peaks at D_1 = 0.0375 (tau_0/1000 + 9) (V/r*^3) r*, worked here by hand from the material, not the reference
+    law; D_f does not depend on the unit."""
+    m = kin.material(eq3StressUnit=1000.0)
+    driver, ids = kin.pair_scene(m, m)
+    r = 2.5e-3  # outer radius of both particles (pair_scene's default core plus the shell)
+    x = m["liquidVolume"] / r ** 3
+    d1_kpa = 0.0375 * (m["dynamicYieldStress"] / 1000 + 9) * x * r
+    d1_pa = 0.0375 * 18 * x * r
+    p = ref.particle_pair(m, m, r, r)
+    assert p.d1 == pytest.approx(d1_kpa, rel=1e-12) and d1_kpa < 0.6 * d1_pa
+    full_cycle(driver, p)
+    assert compare_with_reference(driver.rows, p) > 10000
+    pulled = [row for row in driver.rows if row["real"] and row["overlap"] < 0]
+    peak = min(pulled, key=lambda row: row["normal_force"])
+    assert -peak["overlap"] == pytest.approx(d1_kpa, abs=2 * kin.DT * driver.speed)
+
+
 def test_rupture_at_df_deletes_the_interaction_and_recontact_starts_afresh(O):
     driver, p = cycled_pair()
     rows = driver.rows

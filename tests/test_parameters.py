@@ -23,6 +23,7 @@ from extrudem.validate import ParameterError
     ("dynamicYieldStress", 2000.0, "HcssMat.staticYieldStress=1000: must be >= dynamicYieldStress"),
     ("tensileYieldForce", 1.0, "HcssMat.tensileYieldForce=1: must be in [0, maxTensileForce]"),
     ("normalDampingRatio", 1.5, "HcssMat.normalDampingRatio=1.5: must be in [0, 1]"),
+    ("eq3StressUnit", 0.0, "HcssMat.eq3StressUnit=0: must be > 0"),
 ])
 def test_material_rejects_bad_values_at_construction_and_assignment(attr, value, message):
     with pytest.raises(ValueError) as err:

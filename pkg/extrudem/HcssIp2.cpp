@@ -58,7 +58,8 @@ void Ip2_HcssMat_HcssMat_HcssPhys::go(const shared_ptr<Material>& m1, const shar
 	const Real r        = harmonicMean(geom.radius1, geom.radius2);
 	const Real volume   = 0.5 * (a.liquidVolume + b.liquidVolume) / (r * r * r);
 	const Real angle    = 0.5 * (a.contactAngle + b.contactAngle);
-	p->hardeningDistance = 0.0375 * math::min(p->dynamicYieldStress + 9, Real(18)) * volume * r;
+	const Real unit     = 0.5 * (a.eq3StressUnit + b.eq3StressUnit);
+	p->hardeningDistance = 0.0375 * math::min(p->dynamicYieldStress / unit + 9, Real(18)) * volume * r;
 	p->ruptureDistance   = (1 + 0.5 * angle) * math::cbrt(volume) * r;
 
 	const Real m1m = mass(*I, true, scene), m2m = mass(*I, false, scene);

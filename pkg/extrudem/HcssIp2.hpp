@@ -20,7 +20,7 @@ public:
 		":math:`A=\\pi R^{*2}`, :math:`c_n=2\\beta\\sqrt{m^*k_n}`.\n\n"
 		"Bridge distances, Eqs. (3)–(4) of the paper read as dimensionless distances in units of the particle "
 		"radius, with :math:`r` the harmonic-mean *outer* radius :math:`r^*=2r_1r_2/(r_1+r_2)` [m], "
-		":math:`\\tau_0` the dynamic yield stress in Pa (so the min() equals 18 for every :math:`\\tau_0\\ge` 9 Pa), "
+		":math:`\\tau_0` the dynamic yield stress in the unit ``HcssMat.eq3StressUnit`` (averaged; 1 Pa by default, so the min() equals 18 for every :math:`\\tau_0\\ge` 9 Pa), "
 		":math:`\\varnothing` in radians: :math:`D_1=0.0375\\min(\\tau_0+9,18)\\,(V_{liq}/r^{*3})\\,r^*` and "
 		":math:`D_f=(1+0.5\\varnothing)\\,(V_{liq}/r^{*3})^{1/3}\\,r^*` (Lian et al.'s rupture distance); both [m], "
 		"measured as the gap between the shells.");

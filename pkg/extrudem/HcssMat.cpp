@@ -22,6 +22,7 @@ void HcssMat::postLoad(HcssMat&)
 	            "in [0, maxTensileForce] (maxTensileForce<0 means maxCompForce) [N]");
 	hcssRequire(dynamicYieldStress >= 0, k, "dynamicYieldStress", dynamicYieldStress, ">= 0 [Pa]");
 	hcssRequire(staticYieldStress >= dynamicYieldStress, k, "staticYieldStress", staticYieldStress, ">= dynamicYieldStress [Pa]");
+	hcssRequire(eq3StressUnit > 0, k, "eq3StressUnit", eq3StressUnit, "> 0 [Pa] (1: tau_0 in Pa, 1000: in kPa)");
 	hcssRequire(plasticViscosity >= 0, k, "plasticViscosity", plasticViscosity, ">= 0 [Pa s]");
 	hcssRequire(liquidVolume > 0, k, "liquidVolume", liquidVolume, "> 0 [m^3]");
 	hcssRequire(contactAngle >= 0 && contactAngle <= Mathr::HALF_PI, k, "contactAngle", contactAngle, "in [0, pi/2] [rad]");

@@ -36,6 +36,7 @@ public:
 		((Real, tensileYieldForce, 0.003, Attr::triggerPostLoad, "Tensile yield force :math:`F_0` [N] of the paste bridge, :math:`0\\le F_0\\le F_{max,ten}`."))
 		((Real, staticYieldStress, 1000, Attr::triggerPostLoad, "Static yield stress of the paste :math:`\\tau_s` [Pa]: shear strength of a contact at rest."))
 		((Real, dynamicYieldStress, 300, Attr::triggerPostLoad, "Dynamic (Bingham) yield stress :math:`\\tau_0` [Pa]: shear strength of a flowing contact, also :math:`\\tau_0` of Eq. (3); :math:`\\tau_0\\le\\tau_s`."))
+		((Real, eq3StressUnit, 1, Attr::triggerPostLoad, "The unit [Pa] in which Eq. (3)'s :math:`\\min(\\tau_0+9,18)` takes :math:`\\tau_0`, which the paper gives without one: 1 (default) reads it in Pa, so the min() is 18 for every paste with :math:`\\tau_0\\ge` 9 Pa; 1000 reads it in kPa (M1's 338.8 Pa: 9.34, so :math:`D_1` about half as long). > 0."))
 		((Real, plasticViscosity, 100, Attr::triggerPostLoad, "Bingham plastic viscosity of the paste :math:`\\mu_p` [Pa·s]."))
 		((Real, liquidVolume, 1e-9, Attr::triggerPostLoad, "Paste volume of one contact bridge :math:`V_{liq}` [m³] (Eqs. 3–4)."))
 		((Real, contactAngle, 0, Attr::triggerPostLoad, "Contact angle :math:`\\varnothing` of the paste on the aggregate [rad], in [0, π/2] (Eq. 4)."))

@@ -105,7 +105,7 @@ def bridge_distances(material, r1, r2=None):
     r2 = r1 if r2 is None else r2
     r = 2 * r1 * r2 / (r1 + r2)
     x = material.liquidVolume / r ** 3
-    d1 = 0.0375 * min(material.dynamicYieldStress + 9.0, 18.0) * x * r
+    d1 = 0.0375 * min(material.dynamicYieldStress / material.eq3StressUnit + 9.0, 18.0) * x * r
     df = (1 + 0.5 * material.contactAngle) * x ** (1.0 / 3.0) * r
     return d1, df
 
