@@ -380,3 +380,46 @@ def test_the_intervals_count_the_measured_specimens_own_response_to_the_effect()
         in68 += f.interval[0] <= x_true <= f.interval[1]
         in95 += f.interval95[0] <= x_true <= f.interval95[1]
     assert 0.59 <= in68 / draws <= 0.77 and 0.91 <= in95 / draws <= 0.99, (in68, in95)
+
+
+@pytest.mark.xfail(strict=True, reason="measured at cf639df: the 68 / 95 % intervals hold the hidden strength in "
+                   "61 / 111 of 200 draws (31 / 56 %): the likelihood counts a packing's response as independent per reading, "
+                   "where here it scales the whole signature (issue 14's change B, not yet built)")
+def test_the_intervals_count_a_packing_that_scales_the_whole_signature():
+    """Packings mostly scale an effect's signature (docs/diagnosis.md: the paired differences' scatter lies mostly
+    along the signature). The world, fixed before the first run: one run of 6 readings (100 each, 2 % own packing
+    scatter), an effect of 10 per unit of strength on each, every packing's response scaled by its own factor
+    1 + 0.3 z (one z per packing) and off by 5 % per reading; probes at 1, 2, 3 on 3 of the 8 base packings; data
+    from a new packing at strength 1.5 with 1 % noise; 200 draws. The 68 and 95 % intervals must hold 1.5 as often
+    as they say (99 % binomial ranges for 200 draws), as in the test above, whose world differs only in the
+    response's scatter being independent per reading."""
+    n, x_true, probes = 6, 1.5, (1.0, 2.0, 3.0)
+
+    def packing(rng):
+        base = 100.0 * (1 + 0.02 * rng.standard_normal(n))
+        response = 10.0 * (1 + 0.3 * rng.standard_normal()) * (1 + 0.05 * rng.standard_normal(n))
+        return lambda x: base + x * response
+
+    class Data:
+        def __init__(self, values):
+            self.values = values
+
+        def residuals(self, predicted):
+            return predicted - self.values
+
+    in68 = in95 = 0
+    draws = 200
+    for k in range(draws):
+        rng = np.random.default_rng(5100 + k)
+        ensemble_runs = [packing(rng) for _ in range(8)]
+        Y = np.array([run(0.0) for run in ensemble_runs])
+        specimen = packing(rng)(x_true)
+        data = specimen * (1 + 0.01 * rng.standard_normal(n))
+        scatter = ensemble.estimate_scatter(Y, ["A"] * n)
+        lik = ensemble.Likelihood(Data(data), 0.01 * np.abs(data), Y.mean(axis=0), scatter, deviations=Y - Y.mean(axis=0))
+        r = ensemble.Response.from_runs("e", {s: Y[s] for s in range(3)},
+                                        {x: {s: ensemble_runs[s](x) for s in range(3)} for x in probes}, ["A"] * n)
+        f = diagnosis.fit_one(lik, r)
+        in68 += f.interval[0] <= x_true <= f.interval[1]
+        in95 += f.interval95[0] <= x_true <= f.interval95[1]
+    assert 0.59 <= in68 / draws <= 0.77 and 0.91 <= in95 / draws <= 0.99, (in68, in95)
