@@ -15,14 +15,18 @@ Conventions (SI; residual = model − measurement; N observations in use):
   tests are).
 * **Signature** (:class:`Response`). Each probe (an effect at strength x_j) runs on a subset of the base's seeds
   (common random numbers): the paired differences y(x_j, p) − y(0, p) have mean Δ_j and a variance var_p across
-  the packings (pooled over the run's observations, relative to the base): packings respond differently to an
-  effect, and the measured specimen is one more packing, so it carries that interaction too. The signature's
-  variance is (1 + 1/P_j) var_p: the measured specimen's own response about our mean, and our mean's error.
-  Between probes Δ is interpolated linearly in x through (0, 0), its variance as the square of the interpolated
-  standard deviation (neighbouring probes share packings, so their errors are positively correlated: this is the
-  upper bound). Strengths outside the probed span are not fitted.
-* **Likelihood** (:class:`Likelihood`). r = ȳ + Δ(x) − measured; C(x) = diag(σ_meas² + v(x)) + (1 + 1/P) S:
-  the measured specimen's scatter and our mean's, block by block (one run, one specimen). The scales of each
+  the packings: packings respond differently to an effect, and the measured specimen is one more packing, so it
+  carries that interaction too. Run by run, mostly as a *scale*: a packing's paired difference is a_p Δ plus a rest
+  orthogonal to Δ. The scale's relative variance var_a (less what the rest's noise puts along Δ) makes a rank-one
+  term var_a Δ Δᵀ per run, known to P_j − 1 degrees of freedom; the rest's variance, pooled over the run's
+  observations, an independent one per observation. Both are counted (1 + 1/P_j) times: the measured specimen's own
+  response about our mean, and our mean's error. Between probes Δ is interpolated linearly in x through (0, 0), its
+  variance as the square of the interpolated standard deviation (neighbouring probes share packings, so their
+  errors are positively correlated: this is the upper bound), var_a linearly. Strengths outside the probed span
+  are not fitted.
+* **Likelihood** (:class:`Likelihood`). r = ȳ + Δ(x) − measured; C(x) = diag(σ_meas² + v(x)) + (1 + 1/P) S
+  + var_a Δ(x) Δ(x)ᵀ: the measured specimen's scatter and our mean's, block by block (one run, one specimen); the
+  scale's term by Sherman–Morrison, var_a marginalised on its posterior (ν = P_j − 1) like the common modes'. The scales of each
   run's common mode (ν = P − 1) and own variances (ν_own) are not known exactly: their posteriors are scaled
   inverse χ²(ν, 1), and the likelihood is marginalised over them on ``QUANTILE_NODES`` × ``OWN_NODES``
   equal-probability nodes, run by run (a t-like likelihood: few packings, heavier tails). The deviance −2 ln L
