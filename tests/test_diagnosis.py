@@ -343,6 +343,34 @@ def test_false_claims_and_interval_coverage_on_a_random_specimen():
     assert claims <= 3 and inside >= 32, (claims, inside)
 
 
+class _Values:
+    def __init__(self, values):
+        self.values = values
+
+    def residuals(self, predicted):
+        return predicted - self.values
+
+
+def _coverage(packing, first_seed, n=6, x_true=1.5, probes=(1.0, 2.0, 3.0), draws=200):
+    """(in 68 %, in 95 %) of ``draws`` worlds: 8 base packings from ``packing(rng)`` (a function of strength), probes on
+    the first 3, data from a new packing at ``x_true`` with 1 % noise, one run of ``n`` readings."""
+    in68 = in95 = 0
+    for k in range(draws):
+        rng = np.random.default_rng(first_seed + k)
+        ensemble_runs = [packing(rng) for _ in range(8)]
+        Y = np.array([run(0.0) for run in ensemble_runs])
+        specimen = packing(rng)(x_true)
+        data = specimen * (1 + 0.01 * rng.standard_normal(n))
+        scatter = ensemble.estimate_scatter(Y, ["A"] * n)
+        lik = ensemble.Likelihood(_Values(data), 0.01 * np.abs(data), Y.mean(axis=0), scatter, deviations=Y - Y.mean(axis=0))
+        r = ensemble.Response.from_runs("e", {s: Y[s] for s in range(3)},
+                                        {x: {s: ensemble_runs[s](x) for s in range(3)} for x in probes}, ["A"] * n)
+        f = diagnosis.fit_one(lik, r)
+        in68 += f.interval[0] <= x_true <= f.interval[1]
+        in95 += f.interval95[0] <= x_true <= f.interval95[1]
+    return in68, in95
+
+
 def test_the_intervals_count_the_measured_specimens_own_response_to_the_effect():
     """Packings respond differently to an effect, and the measured specimen is one more packing. The world, fixed
     before the first run: one run of 6 readings (100 each, 2 % own packing scatter), an effect of 10 per unit of
@@ -350,42 +378,22 @@ def test_the_intervals_count_the_measured_specimens_own_response_to_the_effect()
     packings; data from a new packing at strength 1.5 with 1 % noise; 200 draws. The 68 and 95 % intervals must
     hold 1.5 as often as they say (99 % binomial ranges for 200 draws). Counting only our mean signature's error
     (var / 3) leaves the intervals about 1.6 times too narrow: coverage near 46 and 79 %."""
-    n, x_true, probes = 6, 1.5, (1.0, 2.0, 3.0)
+    n = 6
 
     def packing(rng):
         base = 100.0 * (1 + 0.02 * rng.standard_normal(n))
         response = 10.0 * (1 + 0.3 * rng.standard_normal(n))
         return lambda x: base + x * response
 
-    class Data:
-        def __init__(self, values):
-            self.values = values
-
-        def residuals(self, predicted):
-            return predicted - self.values
-
-    in68 = in95 = 0
-    draws = 200
-    for k in range(draws):
-        rng = np.random.default_rng(900 + k)
-        ensemble_runs = [packing(rng) for _ in range(8)]
-        Y = np.array([run(0.0) for run in ensemble_runs])
-        specimen = packing(rng)(x_true)
-        data = specimen * (1 + 0.01 * rng.standard_normal(n))
-        scatter = ensemble.estimate_scatter(Y, ["A"] * n)
-        lik = ensemble.Likelihood(Data(data), 0.01 * np.abs(data), Y.mean(axis=0), scatter, deviations=Y - Y.mean(axis=0))
-        r = ensemble.Response.from_runs("e", {s: Y[s] for s in range(3)},
-                                        {x: {s: ensemble_runs[s](x) for s in range(3)} for x in probes}, ["A"] * n)
-        f = diagnosis.fit_one(lik, r)
-        in68 += f.interval[0] <= x_true <= f.interval[1]
-        in95 += f.interval95[0] <= x_true <= f.interval95[1]
-    assert 0.59 <= in68 / draws <= 0.77 and 0.91 <= in95 / draws <= 0.99, (in68, in95)
+    in68, in95 = _coverage(packing, 900, n)
+    assert 0.59 <= in68 / 200 <= 0.77 and 0.91 <= in95 / 200 <= 0.99, (in68, in95)
 
 
 @pytest.mark.xfail(strict=True, reason="measured at cf639df: the 68 / 95 % intervals hold the hidden strength in "
                    "61 / 111 of 200 draws (31 / 56 %): the likelihood counts a packing's response as independent per reading, "
                    "where here it scales the whole signature. Change B (branch change-b, 9b1ea5d) holds it in 122 / 190 "
-                   "and passes; it is not adopted: on the suite's 2-probe-packing data it claims nothing (docs/diagnosis.md)")
+                   "and passes; it is not adopted: without pooling the runs' scales it claims nothing on the suite's "
+                   "2-probe-packing data, with it the odd data seeds' 68 % coverage falls 4 -> 3 of 12 (docs/diagnosis.md)")
 def test_the_intervals_count_a_packing_that_scales_the_whole_signature():
     """Packings mostly scale an effect's signature (docs/diagnosis.md: the paired differences' scatter lies mostly
     along the signature). The world, fixed before the first run: one run of 6 readings (100 each, 2 % own packing
@@ -394,33 +402,12 @@ def test_the_intervals_count_a_packing_that_scales_the_whole_signature():
     from a new packing at strength 1.5 with 1 % noise; 200 draws. The 68 and 95 % intervals must hold 1.5 as often
     as they say (99 % binomial ranges for 200 draws), as in the test above, whose world differs only in the
     response's scatter being independent per reading."""
-    n, x_true, probes = 6, 1.5, (1.0, 2.0, 3.0)
+    n = 6
 
     def packing(rng):
         base = 100.0 * (1 + 0.02 * rng.standard_normal(n))
         response = 10.0 * (1 + 0.3 * rng.standard_normal()) * (1 + 0.05 * rng.standard_normal(n))
         return lambda x: base + x * response
 
-    class Data:
-        def __init__(self, values):
-            self.values = values
-
-        def residuals(self, predicted):
-            return predicted - self.values
-
-    in68 = in95 = 0
-    draws = 200
-    for k in range(draws):
-        rng = np.random.default_rng(5100 + k)
-        ensemble_runs = [packing(rng) for _ in range(8)]
-        Y = np.array([run(0.0) for run in ensemble_runs])
-        specimen = packing(rng)(x_true)
-        data = specimen * (1 + 0.01 * rng.standard_normal(n))
-        scatter = ensemble.estimate_scatter(Y, ["A"] * n)
-        lik = ensemble.Likelihood(Data(data), 0.01 * np.abs(data), Y.mean(axis=0), scatter, deviations=Y - Y.mean(axis=0))
-        r = ensemble.Response.from_runs("e", {s: Y[s] for s in range(3)},
-                                        {x: {s: ensemble_runs[s](x) for s in range(3)} for x in probes}, ["A"] * n)
-        f = diagnosis.fit_one(lik, r)
-        in68 += f.interval[0] <= x_true <= f.interval[1]
-        in95 += f.interval95[0] <= x_true <= f.interval95[1]
-    assert 0.59 <= in68 / draws <= 0.77 and 0.91 <= in95 / draws <= 0.99, (in68, in95)
+    in68, in95 = _coverage(packing, 5100, n)
+    assert 0.59 <= in68 / 200 <= 0.77 and 0.91 <= in95 / 200 <= 0.99, (in68, in95)
