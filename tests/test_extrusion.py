@@ -84,3 +84,30 @@ def test_an_observation_after_the_run_s_end_is_not_predicted():
     assert value is None and "ends at 2.0 s" in note
     inside = Observation("extrusion_force", "M1", 0.015, 1.5, 100.0, math.nan, "", "", "")
     assert EXPERIMENT.predict(inside, run) == (pytest.approx(100.0), "")
+
+
+def test_a_longer_run_keeps_the_preset_s_particles_and_its_stroke_stays_in_the_barrel():
+    """--barrel-height / --duration replace two settings and keep the rest; a stroke beyond 90 % of the column (the
+    piston would reach the cone) is refused with the largest duration allowed: 0.9 x 60 mm / 15 mm/s = 3.6 s."""
+    from extrudem.validate import ParameterError
+    longer = extrusion.settings_for("quick", barrel_height=0.12, duration=5.0)
+    quick = extrusion.PRESETS["quick"]
+    assert (longer["barrel_height"], longer["duration"]) == (0.12, 5.0)
+    assert {k: longer[k] for k in quick if k not in ("barrel_height", "duration")} == \
+        {k: v for k, v in quick.items() if k not in ("barrel_height", "duration")}
+    assert extrusion.settings_for("quick") == dict(quick, piston_speed=0.015, conveyor_speed=0.02)
+    with pytest.raises(ParameterError, match=r"duration=5: must be at most 3.6 s: the stroke 75 mm"):
+        extrusion.settings_for("quick", duration=5.0)
+    with pytest.raises(ParameterError, match=r"barrel_height=0.5: must be 0 \(the preset's\) or in \[0.02, 0.3\] m"):
+        extrusion.settings_for("quick", barrel_height=0.5)
+
+
+def test_the_command_refuses_a_stroke_beyond_the_barrel_before_it_runs(tmp_path):
+    import subprocess
+
+    from extrudem import runtime
+    out = tmp_path / "run"
+    proc = subprocess.run([str(runtime.ROOT / "bin" / "extrudem"), "extrude", "--preset", "test", "--duration", "3",
+                           "--out", str(out)], capture_output=True, text=True, timeout=120)
+    assert proc.returncode != 0 and "duration=3: must be at most 1.8 s" in proc.stderr, proc.stderr[-2000:]
+    assert not out.exists()

@@ -66,11 +66,18 @@ def cmd_slump(args):
 
 
 def cmd_extrude(args):
+    from .experiments import extrusion
+    from .scene import check_comp_factor
+    check_comp_factor(args.comp_factor, "--comp-factor")
+    # refused before anything runs
+    extrusion.settings_for(args.preset, args.piston_speed, args.conveyor_speed, args.barrel_height, args.duration)
     runtime.run_setup(quiet=True)
     script = runtime.ROOT / "scenarios" / "extrude.py"
     argv = runtime.yade_command("-n", "-x", script, "--mix", args.mix, "--nozzle", args.nozzle, "--preset", args.preset,
                                 "--seed", args.seed, "--out", args.out, "--vtk", int(args.vtk),
-                                "--piston-speed", args.piston_speed, "--conveyor-speed", args.conveyor_speed)
+                                "--piston-speed", args.piston_speed, "--conveyor-speed", args.conveyor_speed,
+                                "--comp-factor", repr(float(args.comp_factor)), "--barrel-height", args.barrel_height,
+                                "--duration", args.duration)
     _exec(argv, runtime.yade_environment())
 
 
@@ -286,6 +293,14 @@ def build_parser():
                    help="[m/s] (paper's simulation: %(default)s)")
     s.add_argument("--conveyor-speed", type=float, default=presets.CONVEYOR_SPEED,
                    help="[m/s] (paper's simulation: %(default)s)")
+    s.add_argument("--comp-factor", type=float, default=1.0,
+                   help="F_max,comp as a multiple of the von Mises starting value, in (0, 1000] (default: %(default)s; "
+                        "`extrudem slump` and scenarios/calibrate.py write the calibrated one)")
+    s.add_argument("--barrel-height", type=float, default=0.0,
+                   help="[m] the column instead of the preset's, up to the paper's 0.3 (default: the preset's)")
+    s.add_argument("--duration", type=float, default=0.0,
+                   help="[s] the stroke's time instead of the preset's; piston speed x duration within 90 %% of the "
+                        "barrel (default: the preset's)")
     s.add_argument("--seed", type=int, default=1)
     s.add_argument("--out", default="results/extrude", help="result folder (default: %(default)s)")
     s.add_argument("--vtk", action="store_true", help="write VTK files for ParaView")

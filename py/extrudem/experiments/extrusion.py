@@ -63,24 +63,42 @@ class Extrusion:
     progress: dict = None  # the run's loop state while it runs (extrudem.checkpoint)
 
 
+def settings_for(preset_name, piston_speed=PISTON_SPEED, conveyor_speed=CONVEYOR_SPEED, barrel_height=0.0,
+                 duration=0.0):
+    """The preset's settings with the speeds and, where > 0, its barrel height [m] and duration [s] replaced (a
+    longer extrusion at a preset's particle settings: its steady state). The stroke, piston speed x duration, must
+    stay within 90 % of the column, so that the piston never reaches the nozzle's cone."""
+    check_preset(preset_name)
+    require("piston_speed", piston_speed, 0 < piston_speed <= 0.2, "in (0, 0.2] m/s")
+    require("conveyor_speed", conveyor_speed, 0 <= conveyor_speed <= 0.2, "in [0, 0.2] m/s")
+    require("barrel_height", barrel_height, barrel_height == 0 or 0.02 <= barrel_height <= BARREL_LENGTH,
+            f"0 (the preset's) or in [0.02, {BARREL_LENGTH:g}] m")
+    require("duration", duration, duration == 0 or 0 < duration <= EXTRUSION_RECORD,
+            f"0 (the preset's) or in (0, {EXTRUSION_RECORD:g}] s")
+    settings = dict(PRESETS[preset_name], piston_speed=piston_speed, conveyor_speed=conveyor_speed)
+    settings.update({k: v for k, v in (("barrel_height", barrel_height), ("duration", duration)) if v > 0})
+    stroke = piston_speed * settings["duration"]
+    require("duration", settings["duration"], stroke <= 0.9 * settings["barrel_height"],
+            f"at most {0.9 * settings['barrel_height'] / piston_speed:.3g} s: the stroke {1e3 * stroke:.4g} mm at "
+            f"{piston_speed:g} m/s must stay within 90 % of the {1e3 * settings['barrel_height']:.4g} mm barrel")
+    return settings
+
+
 def build(omega, mix_name="M1", nozzle_mm=20, preset_name="test", piston_speed=PISTON_SPEED,
           conveyor_speed=CONVEYOR_SPEED, seed=1, rheology=None, watchdog=None, max_comp_force=None,
-          data_dir=None, comp_factor=1.0, checkpoint=None, resumed=None):
+          data_dir=None, comp_factor=1.0, checkpoint=None, resumed=None, barrel_height=0.0, duration=0.0):
     """Barrel, nozzle, bottom plane, conveyor, settled concrete and piston in ``omega``. ``mix_name``:
     a paper mix, a mix of the dataset in ``data_dir``, or a mix.Mix; ``max_comp_force`` [N]: a
     calibrated F_max,comp, or ``comp_factor`` times the von Mises value
     (scene.concrete_material). ``checkpoint``, ``resumed``: as in slump.build (the packing saved as it goes,
-    and carried on)."""
+    and carried on). ``barrel_height`` [m], ``duration`` [s]: > 0 replace the preset's (``settings_for``)."""
     from yade import utils
-    check_preset(preset_name)
     low, high = (1e3 * d for d in NOZZLE_RANGE)
     require("nozzle_mm", nozzle_mm, low <= nozzle_mm < high, f"in [{low:g}, {high:g}) mm")
-    require("piston_speed", piston_speed, 0 < piston_speed <= 0.2, "in (0, 0.2] m/s")
-    require("conveyor_speed", conveyor_speed, 0 <= conveyor_speed <= 0.2, "in [0, 0.2] m/s")
+    settings = settings_for(preset_name, piston_speed, conveyor_speed, barrel_height, duration)
     watchdog = watchdog or scene.Watchdog(f"extrusion {mix_name} D{nozzle_mm}")
     handle = resumed
     if handle is None:
-        settings = dict(PRESETS[preset_name], piston_speed=piston_speed, conveyor_speed=conveyor_speed)
         mix = mixes.get_mix(mix_name, rheology, data_dir)
         d = nozzle_mm * 1e-3
         R = BARREL_DIAMETER / 2
