@@ -111,3 +111,26 @@ def test_the_command_refuses_a_stroke_beyond_the_barrel_before_it_runs(tmp_path)
                            "--out", str(out)], capture_output=True, text=True, timeout=120)
     assert proc.returncode != 0 and "duration=3: must be at most 1.8 s" in proc.stderr, proc.stderr[-2000:]
     assert not out.exists()
+
+
+def test_the_column_s_state_by_mass_conservation():
+    """Analytic cases of column_state: a column at a constant density whose outflow is what the piston sweeps is
+    steady (ratio 1, no compaction); one with no outflow compacts at A v / V (a jam, or the soft shells' transient)."""
+    import math
+    d, v, rho = 0.020, 0.015, 2000.0
+    area = math.pi * 0.025 ** 2
+    cone = math.pi * 0.015 / 3 * (0.01 ** 2 + 0.01 * 0.025 + 0.025 ** 2)  # 45-degree cone, r 10 -> 25 mm
+    assert extrusion.column_volume(0.015, d) == pytest.approx(cone, rel=1e-12)
+    assert extrusion.column_volume(0.115, d) == pytest.approx(cone + area * 0.1, rel=1e-12)
+    t = np.linspace(0.1, 4.0, 40)
+    z = 0.115 - v * t
+    mass = rho * extrusion.column_volume(0.115, d)
+    steady = extrusion.column_state(t, rho * area * v * t, z, mass, d, v)
+    assert steady["outflow_over_swept"] == pytest.approx(1.0, rel=1e-9)
+    assert steady["compaction_rate_per_s"] == pytest.approx(0.0, abs=1e-9)
+    assert steady["column_density_kg_m3"] == pytest.approx([rho] * len(t), rel=1e-12)
+    jam = extrusion.column_state(t, 0 * t, z, mass, d, v)
+    assert jam["outflow_over_swept"] == pytest.approx(0.0, abs=1e-12)
+    late = t >= 2.0
+    expected = np.mean(area * v / extrusion.column_volume(z[late], d))  # d(rho)/dt / rho = A v / V(t)
+    assert jam["compaction_rate_per_s"] == pytest.approx(expected, rel=0.05)

@@ -156,17 +156,22 @@ def run(omega, handle, watchdog=None, effects=None, checkpoint=None):
         handle.samples.append((omega.time - t0, float(np.mean(reads)),
                                float(mass[pos[:, 2] < 0].sum())))
         p.setdefault("nozzle_load", []).append(nozzle_load(omega, handle))
+        p.setdefault("piston_z", []).append(float(omega.bodies[handle.piston_id].state.pos[2]))
+        p.setdefault("mass_kg", float(mass.sum()))
         checkpoint.keep(omega, handle)
     inertial = p["inertial"]
     t, force, extruded = map(np.array, zip(*handle.samples))
     verdict = clogging(t, force, extruded, c.mix.density, s["piston_speed"])
     load = p.get("nozzle_load", [])
+    piston_z = p.get("piston_z", [])
+    column = (column_state(t, extruded, np.array(piston_z), p["mass_kg"], handle.outlet_diameter, s["piston_speed"])
+              if len(piston_z) == len(t) else {})  # a run resumed from a checkpoint made before piston_z was kept
     filament = filament_geometry(omega, c.ids)
     return {
         "outlet_diameter_m": handle.outlet_diameter,
         "ratio_a": handle.outlet_diameter / (D_MAX_MM * 1e-3),
         "time_s": t.tolist(), "piston_force_N": force.tolist(), "extruded_mass_kg": extruded.tolist(),
-        "clogged": verdict["clogged"], "clogging": verdict, **filament,
+        "clogged": verdict["clogged"], "clogging": verdict, **filament, **column,
         "nozzle_core_load_share": [x[0] for x in load], "nozzle_contacts": [x[1] for x in load],
         "nozzle_core_contacts": [x[2] for x in load],
         "particles": len(c.ids), "porosity": c.porosity, "pfc_porosity": c.pfc_porosity,
@@ -174,6 +179,35 @@ def run(omega, handle, watchdog=None, effects=None, checkpoint=None):
         "max_inertial_number": inertial, "density_scaling": c.density_scaling,
         "time_step_s": omega.dt, "wall_time_s": checkpoint.finish(handle),
     }
+
+
+def column_volume(z, outlet_diameter):
+    """[m3] inside the nozzle's cone and the barrel from the outlet (z = 0) up to height z [m]."""
+    R, r = BARREL_DIAMETER / 2, outlet_diameter / 2
+    z_cone = R - r  # 45 degrees
+    h = np.minimum(z, z_cone)
+    top = r + h  # the cone's radius at h
+    return math.pi * h / 3 * (r * r + r * top + top * top) + math.pi * R * R * np.maximum(z - z_cone, 0.0)
+
+
+def column_state(t, extruded, piston_z, mass, outlet_diameter, piston_speed, window=0.5):
+    """Where the extrusion is, by mass conservation: the column between the outlet and the piston holds the mass not
+    yet extruded, so its mean density [kg/m3] is (mass - extruded) / its volume; a steady state has a constant one,
+    its outflow then equal to the mass the piston sweeps at that density, density x barrel area x piston speed.
+    Over the last ``window`` of the run: the outflow's ratio to that swept mass (1 in a steady state, 0 in a jam or
+    while the column compacts) and the column's relative compaction rate [1/s] (0 in a steady state).
+    The soft shells let the column compact far more than a real concrete does (at `paper` M1 D20 by about 40 %
+    before it flows, docs/comparison.md), so a short run ends inside that transient."""
+    t, extruded, piston_z = map(np.asarray, (t, extruded, piston_z))
+    density = (mass - extruded) / column_volume(piston_z, outlet_diameter)
+    late = t >= t[-1] * (1 - window)
+    if late.sum() < 2:
+        return {"column_density_kg_m3": density.tolist(), "outflow_over_swept": None, "compaction_rate_per_s": None}
+    outflow = np.polyfit(t[late], extruded[late], 1)[0]
+    swept = np.mean(density[late]) * math.pi * (BARREL_DIAMETER / 2) ** 2 * piston_speed
+    rate = np.polyfit(t[late], density[late], 1)[0] / np.mean(density[late])
+    return {"column_density_kg_m3": density.tolist(), "outflow_over_swept": float(outflow / swept),
+            "compaction_rate_per_s": float(rate)}
 
 
 def nozzle_load(omega, handle):
