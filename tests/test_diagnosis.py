@@ -389,11 +389,6 @@ def test_the_intervals_count_the_measured_specimens_own_response_to_the_effect()
     assert 0.59 <= in68 / 200 <= 0.77 and 0.91 <= in95 / 200 <= 0.99, (in68, in95)
 
 
-@pytest.mark.xfail(strict=True, reason="measured at cf639df: the 68 / 95 % intervals hold the hidden strength in "
-                   "61 / 111 of 200 draws (31 / 56 %): the likelihood counts a packing's response as independent per reading, "
-                   "where here it scales the whole signature. Change B (branch change-b, 9b1ea5d) holds it in 122 / 190 "
-                   "and passes; it is not adopted: without pooling the runs' scales it claims nothing on the suite's "
-                   "2-probe-packing data, with it the odd data seeds' 68 % coverage falls 4 -> 3 of 12 (docs/diagnosis.md)")
 def test_the_intervals_count_a_packing_that_scales_the_whole_signature():
     """Packings mostly scale an effect's signature (docs/diagnosis.md: the paired differences' scatter lies mostly
     along the signature). The world, fixed before the first run: one run of 6 readings (100 each, 2 % own packing

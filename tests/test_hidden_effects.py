@@ -79,15 +79,15 @@ def test_the_dataset_does_not_reveal_the_hidden_effect(campaign):
 # thixotropy 5 -> 5.12 (95 % 4.11-6.41, chi2 3.88); then without refinement (the setting since): wall slip 1500 -> 1980
 # (95 % 1146-6911; chi2 353.0 -> 17.0) passes; thixotropy is claimed at 5.06 (95 % 4.28-6.01) but its chi2 after falls
 # below the band, as below; Herschel-Bulkley fails as below; the null sets get no claim (best p 0.12, 0.51, 0.76).
+# Session 19 (change B with the runs' scale variances pooled, adopted by the rule written before the fresh data seeds
+# 65-100: docs/diagnosis.md; the suite's runs of session 15 re-diagnosed in session 18): wall slip 1500 -> 2000 (95 %
+# 838-7104; chi2 353.0 -> 16.2) and thixotropy 5 -> 4.62 (95 % 2.73-22.46; chi2 940.1 -> 6.63, inside the band) pass;
+# Herschel-Bulkley fails as below; the null sets get no claim (best p 0.17, 0.52, 0.74).
 FAILS = {
-    "herschel-bulkley": "no claim: the best, rolling resistance at 0.028 (p = 0.0071), then herschel-bulkley itself at "
-                        "-0.395 (95 % interval -0.7 to 0.144, p = 0.094; chi2 before 29.3 for N = 16; session 17; "
-                        "p = 0.088 in session 16, 0.018 in session 15, 0.37-0.40 before): shear thinning at n - 1 = -0.4 "
-                        "barely moves the `test` observables beyond what the packing alone moves them",
-    "thixotropy": "claimed first at 5.06 (95 % interval 4.28-6.01, holding 5), but chi2 after 3.32 lies below the 95 % "
-                  "band 6.26-27.49 of chi2(15) (session 17): the signature's variance, estimated from the 2 probe "
-                  "packings (1 degree of freedom) and counted (1 + 1/2) times for the measured specimen's own response, "
-                  "overstates this specimen's scatter (session 16, with our mean's error alone: 5.36, chi2 6.8, passing)",
+    "herschel-bulkley": "no claim: herschel-bulkley itself the best at -0.335, p = 0.13 (session 19's statistics, "
+                        "replayed on the suite's runs; p = 0.094 in session 17, 0.088 in 16, 0.018 in 15, 0.37-0.40 "
+                        "before; chi2 before 29.3 for N = 16): shear thinning at n - 1 = -0.4 barely moves the `test` "
+                        "observables beyond what the packing alone moves them",
 }
 
 

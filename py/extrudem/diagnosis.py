@@ -190,7 +190,7 @@ def fit_one(likelihood, response, candidates=1):
     best = optimize.minimize_scalar(cost, bounds=(lo, hi), method="bounded",
                                     options={"xatol": 1e-7 * (response.high - response.low)})
     x, c = (float(best.x), float(best.fun)) if best.fun < values[k] else (float(grid[k]), float(values[k]))
-    inflation, nu = likelihood.direction_inflation(response(x)[0])
+    inflation, nu = likelihood.direction_inflation(*response(x))
     return Fit((response.effect,), (x,), c, likelihood.n, cost(0.0), likelihood.chi2(*response(x)),
                likelihood.chi2(np.zeros(likelihood.n)), candidates,
                _interval(cost, grid, values, x, c + inflation * _level(ONE_SIGMA, nu)),
@@ -220,6 +220,13 @@ def _interval(cost, grid, values, s, level):
     return edge(-1), edge(+1)
 
 
+def _together(a, b):
+    """Two effects' (Δ, variance, scale) added, first order: each one's scale along its own signature counted as
+    independent variance per observation (two rank-one terms would need a second Sherman–Morrison step)."""
+    (da, va, sa, _), (db, vb, sb, _) = a, b
+    return da + db, va + vb + sa * da ** 2 + sb * db ** 2
+
+
 def fit_pair(likelihood, res_a, res_b, candidates=1, alone=None):
     """Best strengths of two effects together, their responses added (first order). ``alone``: each effect's
     best strength by itself (fit_one), when the caller has them already."""
@@ -230,8 +237,7 @@ def fit_pair(likelihood, res_a, res_b, candidates=1, alone=None):
 
     def cost(x):
         a, b = clip(x)
-        (da, va), (db, vb) = res_a(a), res_b(b)
-        return likelihood.deviance(da + db, va + vb)
+        return likelihood.deviance(*_together(res_a(a), res_b(b)))
     ga, gb = np.linspace(*bounds[0], 11), np.linspace(*bounds[1], 11)  # a start for Nelder-Mead, not the answer
     values = np.array([[cost((a, b)) for b in gb] for a in ga])
     i, j = np.unravel_index(np.argmin(values), values.shape)
@@ -243,10 +249,10 @@ def fit_pair(likelihood, res_a, res_b, candidates=1, alone=None):
                                  options={"xatol": 1e-6 * float(np.ptp(bounds)), "fatol": 1e-9})
         if best.fun < cost(x):
             x = clip(best.x)
-    (da, va), (db, vb) = res_a(x[0]), res_b(x[1])
-    inflation, nu = likelihood.direction_inflation(da + db)
+    delta, extra = _together(res_a(x[0]), res_b(x[1]))
+    inflation, nu = likelihood.direction_inflation(delta)
     return Fit((res_a.effect, res_b.effect), (float(x[0]), float(x[1])), cost(x), likelihood.n, cost((0.0, 0.0)),
-               likelihood.chi2(da + db, va + vb), likelihood.chi2(np.zeros(likelihood.n)), candidates,
+               likelihood.chi2(delta, extra), likelihood.chi2(np.zeros(likelihood.n)), candidates,
                inflation=inflation, reference_dof=nu)
 
 

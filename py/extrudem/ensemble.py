@@ -15,14 +15,20 @@ Conventions (SI; residual = model − measurement; N observations in use):
   tests are).
 * **Signature** (:class:`Response`). Each probe (an effect at strength x_j) runs on a subset of the base's seeds
   (common random numbers): the paired differences y(x_j, p) − y(0, p) have mean Δ_j and a variance var_p across
-  the packings (pooled over the run's observations, relative to the base): packings respond differently to an
-  effect, and the measured specimen is one more packing, so it carries that interaction too. The signature's
-  variance is (1 + 1/P_j) var_p: the measured specimen's own response about our mean, and our mean's error.
-  Between probes Δ is interpolated linearly in x through (0, 0), its variance as the square of the interpolated
-  standard deviation (neighbouring probes share packings, so their errors are positively correlated: this is the
-  upper bound). Strengths outside the probed span are not fitted.
-* **Likelihood** (:class:`Likelihood`). r = ȳ + Δ(x) − measured; C(x) = diag(σ_meas² + v(x)) + (1 + 1/P) S:
-  the measured specimen's scatter and our mean's, block by block (one run, one specimen). The scales of each
+  the packings: packings respond differently to an effect, and the measured specimen is one more packing, so it
+  carries that interaction too. Run by run, mostly as a *scale*: a packing's paired difference is a_p Δ plus a rest
+  orthogonal to Δ. The scale's relative variance var_a (less what the rest's noise puts along Δ) makes a rank-one
+  term var_a Δ Δᵀ per run, each run's from P_j − 1 degrees of freedom, pooled over the runs toward their common
+  level on a log scale (``_shrunk``, which gives the pooled degrees of freedom: with 2 probe packings one run's
+  var_a alone barely knows the signature); the rest's variance, pooled over the run's
+  observations, an independent one per observation. Both are counted (1 + 1/P_j) times: the measured specimen's own
+  response about our mean, and our mean's error. Between probes Δ is interpolated linearly in x through (0, 0), its
+  variance as the square of the interpolated standard deviation (neighbouring probes share packings, so their
+  errors are positively correlated: this is the upper bound), var_a linearly. Strengths outside the probed span
+  are not fitted.
+* **Likelihood** (:class:`Likelihood`). r = ȳ + Δ(x) − measured; C(x) = diag(σ_meas² + v(x)) + (1 + 1/P) S
+  + var_a Δ(x) Δ(x)ᵀ: the measured specimen's scatter and our mean's, block by block (one run, one specimen); the
+  scale's term by Sherman–Morrison, var_a marginalised on its posterior (the pooled ν) like the common modes'. The scales of each
   run's common mode (ν = P − 1) and own variances (ν_own) are not known exactly: their posteriors are scaled
   inverse χ²(ν, 1), and the likelihood is marginalised over them on ``QUANTILE_NODES`` × ``OWN_NODES``
   equal-probability nodes, run by run (a t-like likelihood: few packings, heavier tails). The deviance −2 ln L
@@ -36,6 +42,7 @@ from scipy import special, stats
 
 QUANTILE_NODES = 48    # nodes of a run's common-mode scale (ν = P − 1: the heavy tail)
 OWN_NODES = 16         # nodes of its own variances' scale (ν_own = (P − 1) × observations: nearly known)
+SCALE_NODES = 16       # nodes of a signature's scale variance (ν = P_j − 1, the probe packings: poorly known)
 REL_FLOOR = 1e-4       # relative scatter floor: an observation equal in every packing still has some
 
 
@@ -190,17 +197,25 @@ def estimate_scatter(Y, groups=None, quantities=None):
 @dataclass
 class Response:
     """How the ensemble moves with one effect's strength: probe strengths (non-zero, either sign), the mean paired
-    difference to the base at each (m, N) and its variance as a prediction of one more specimen (m, N)."""
+    difference to the base at each (m, N), its variance as a prediction of one more specimen (m, N) across the
+    signature, and the relative variance of the specimen's scale along it (m, N; one value per run: a run's
+    packing scales the whole signature of that run; None: 0)."""
     effect: str
     strengths: np.ndarray
     deltas: np.ndarray
     variances: np.ndarray
+    scales: np.ndarray = None
+    scale_dof: float = None
 
     def __post_init__(self):
         order = np.argsort(self.strengths)
         self.strengths = np.asarray(self.strengths, float)[order]
         self.deltas = np.asarray(self.deltas, float).reshape(len(self.strengths), -1)[order]
         self.variances = np.asarray(self.variances, float).reshape(self.deltas.shape)[order]
+        self.scales = (np.zeros(self.deltas.shape) if self.scales is None
+                       else np.asarray(self.scales, float).reshape(self.deltas.shape)[order])
+        if self.scale_dof is None:
+            self.scale_dof = math.inf
         if np.any(self.strengths == 0):
             raise ValueError(f"{self.effect}: a probe at strength 0 is the base model itself")
         self._x = np.concatenate([self.strengths[self.strengths < 0], [0.0], self.strengths[self.strengths > 0]])
@@ -208,29 +223,59 @@ class Response:
         split = int(np.sum(self.strengths < 0))
         self._y = np.vstack([self.deltas[:split], zero, self.deltas[split:]])
         self._s = np.sqrt(np.vstack([self.variances[:split], zero, self.variances[split:]]))
+        # a relative scale: at strength 0 it multiplies a zero signature, so the nearer probe's value stands there
+        near = self.scales[split - 1 if split > 0 and (split == len(self.scales) or
+                                                       -self.strengths[split - 1] < self.strengths[split]) else split]
+        self._a = np.vstack([self.scales[:split], near[None, :], self.scales[split:]])
 
     @classmethod
     def from_runs(cls, effect, base_by_seed, probes, groups=None):
         """``base_by_seed`` {seed: (N,)}; ``probes`` {strength: {seed: (N,)}} on seeds of the base (CRN), at least
-        two each. The paired differences' variance is pooled over the observations of one run (``groups``), relative
-        to the base's mean (a few packings give each observation a poorly known variance of its own), and counted
-        (1 + 1/P_j) times: the measured specimen's own response and our mean's error (module doc)."""
+        two each. Run by run (``groups``), relative to the base's mean, each packing's paired difference u_p is split
+        into its scale along the mean signature δ, a_p = u_p·δ / δ·δ (mean 1), and the rest, orthogonal to δ: the
+        scales' variance (less the part the rest's noise puts along δ) is the run's ``scales`` (the runs' values pooled
+        toward their common level on a log scale, :func:`_shrunk`, which also gives ``scale_dof``), the rest's variance
+        pooled over the run's observations (n − 1 of its directions) its ``variances``. Both are counted
+        (1 + 1/P_j) times: the measured specimen's own response and our mean's error (module doc). A run of one
+        observation has only the scale, kept as its variance."""
         mean = np.abs(np.mean(list(base_by_seed.values()), axis=0))
         mean = np.where(mean > 0, mean, 1.0)
         labels = _labels(groups, len(mean))
-        xs, ds, vs = [], [], []
+        xs, ds, vs, sc, dofs = [], [], [], [], []
         for x, runs in sorted(probes.items()):
             if len(runs) < 2:
                 raise ValueError(f"{effect} at {x:g}: a signature's uncertainty needs at least 2 packings, got {len(runs)}")
             diff = np.array([runs[s] - base_by_seed[s] for s in sorted(runs)], float)
-            rel = diff.var(axis=0, ddof=1) / mean ** 2
-            pooled = np.array([rel[labels == g].mean() for g in labels])
+            P = len(diff)
+            rel = diff / mean
+            across, along = np.zeros(len(mean)), np.zeros(len(mean))
+            scaled = []                                   # runs whose signature has a direction to scale
+            for g in np.unique(labels):
+                idx = np.flatnonzero(labels == g)
+                U = rel[:, idx]
+                d = U.mean(axis=0)
+                dd = float(d @ d)
+                if len(idx) == 1 or dd <= 0:
+                    across[idx] = float(U.var(axis=0, ddof=1).mean())
+                    continue
+                a = U @ d / dd
+                rest = U - np.outer(a, d)
+                across[idx] = float((rest ** 2).sum()) / ((P - 1) * (len(idx) - 1))
+                along[idx] = max(float(a.var(ddof=1)) - across[idx][0] / dd, REL_FLOOR ** 2)
+                scaled.append(idx)
+            dof = P - 1.0
+            if len(scaled) > 1:  # one scale variance per run from P - 1 degrees of freedom: pooled toward their level
+                pooled, dof = _shrunk(np.array([along[idx[0]] for idx in scaled]), P - 1)
+                for idx, v in zip(scaled, pooled):
+                    along[idx] = v
             xs.append(x)
             ds.append(diff.mean(axis=0))
             # one more specimen's paired difference about our mean: its own interaction with the effect (the
             # packings respond differently) and our mean's error
-            vs.append(pooled * mean ** 2 * (1.0 + 1.0 / len(diff)))
-        return cls(effect, xs, ds, vs)
+            vs.append(across * mean ** 2 * (1.0 + 1.0 / P))
+            sc.append(along * (1.0 + 1.0 / P))
+            dofs.append(dof)
+        return cls(effect, xs, ds, vs, sc, min(dofs))
 
     @property
     def low(self):
@@ -241,11 +286,13 @@ class Response:
         return float(self._x[-1])
 
     def __call__(self, x):
-        """(Δ, variance of Δ) at strength x, inside [low, high]."""
+        """(Δ, variance of Δ across the signature, relative variance of its scale, the degrees of freedom that
+        variance is known to) at strength x, inside [low, high]: what Likelihood.deviance takes."""
         k = min(max(int(np.searchsorted(self._x, x)) - 1, 0), len(self._x) - 2)
         w = (x - self._x[k]) / (self._x[k + 1] - self._x[k])
         return (self._y[k] + w * (self._y[k + 1] - self._y[k]),
-                ((1 - w) * self._s[k] + w * self._s[k + 1]) ** 2)
+                ((1 - w) * self._s[k] + w * self._s[k + 1]) ** 2,
+                (1 - w) * self._a[k] + w * self._a[k + 1], self.scale_dof)
 
 
 def _solve(K, v):
@@ -274,6 +321,7 @@ class Likelihood:
     def __init__(self, measured, sigma_meas, mean, scatter, nodes=QUANTILE_NODES, own_nodes=OWN_NODES, marginalise=True,
                  deviations=None):
         self.measured, self.mean, self.scatter = measured, np.asarray(mean, float), scatter
+        self.marginalise = marginalise
         self.deviations = None if deviations is None else np.asarray(deviations, float)  # (P, N): y − ȳ per packing
         self.var_meas = np.asarray(sigma_meas, float) ** 2
         self.n = len(self.mean)
@@ -305,40 +353,67 @@ class Likelihood:
         """Sums of x (..., N in run order) over each common mode: (..., runs, k)."""
         return (x @ self.modes).reshape(x.shape[:-1] + (len(self.sizes), self.k))
 
-    def _residual(self, delta, extra):
+    def _residual(self, delta, extra, scale=None):
         r = self.measured.residuals(self.mean + delta)[self.order]
         d = (self.var_meas + (0.0 if extra is None else np.asarray(extra, float)))[self.order]
-        return r, d
+        u = None if scale is None or not np.any(scale) else \
+            (np.sqrt(np.maximum(np.asarray(scale, float), 0.0)) * np.asarray(delta, float))[self.order]
+        return r, d, u
 
-    def _gaussian(self, r, M, tau):
-        """−2 ln N per run: diagonal M (..., N), common modes at scales ``tau`` (c,) → (c, ..., runs)."""
+    def _gaussian(self, r, M, tau, u=None, tau_scale=np.ones(1)):
+        """−2 ln N per run: diagonal M (..., N), common modes at scales ``tau`` (c,), and the signature's scale
+        along u (N,: a rank-one term τ_a u uᵀ per run, by Sherman–Morrison on top of the Woodbury) at the scales
+        ``tau_scale`` (a,) → (c, ..., runs), or (a, c, ..., runs) with u."""
         rMr = np.add.reduceat(r * r / M, self.starts, axis=-1)
         logM = np.add.reduceat(np.log(M), self.starts, axis=-1)
         b = self._per_mode(self.g * r / M)                                  # (..., runs, k)
         A = self._per_mode(self.g * self.g / M)                             # (..., runs, k): GᵀM⁻¹G's diagonal
         tP = tau.reshape((-1,) + (1,) * (b.ndim - 2) + (1, 1, 1)) * self.Phi  # (c, ..., runs, k, k)
-        x, logdet = _solve(np.eye(self.k) + tP * A[..., None, :], (tP @ b[..., None])[..., 0])
-        return rMr + logM - np.einsum("...i,...i->...", b, x) + logdet + self.sizes * math.log(2 * math.pi)
+        K = np.eye(self.k) + tP * A[..., None, :]
+        x, logdet = _solve(K, (tP @ b[..., None])[..., 0])
+        quad = rMr - np.einsum("...i,...i->...", b, x)
+        if u is not None:  # v1ᵀ C₀⁻¹ v2 = v1ᵀ M⁻¹ v2 − b1ᵀ K⁻¹ τΦ b2, with C₀ the covariance without the scale
+            bu = self._per_mode(self.g * u / M)
+            xu, _ = _solve(K, (tP @ bu[..., None])[..., 0])
+            ur = np.add.reduceat(u * r / M, self.starts, axis=-1) - np.einsum("...i,...i->...", bu, x)
+            uu = np.add.reduceat(u * u / M, self.starts, axis=-1) - np.einsum("...i,...i->...", bu, xu)
+            ta = tau_scale.reshape((-1,) + (1,) * quad.ndim)
+            quad, logdet = quad - ta * ur ** 2 / (1 + ta * uu), logdet + np.log1p(ta * uu)
+        return quad + logM + logdet + self.sizes * math.log(2 * math.pi)
 
-    def deviance(self, delta, extra=None):
-        """−2 ln L of the prediction ȳ + ``delta`` with extra independent variance ``extra`` (N,)."""
-        r, d = self._residual(delta, extra)
+    def deviance(self, delta, extra=None, scale=None, scale_dof=math.inf):
+        """−2 ln L of the prediction ȳ + ``delta`` with extra independent variance ``extra`` (N,) and a relative
+        variance ``scale`` (N, one value per run) of the measured specimen's scale along ``delta``, known to
+        ``scale_dof`` degrees of freedom and marginalised on its posterior as the common modes' (Response)."""
+        r, d, u = self._residual(delta, extra, scale)
         M = d[None, :] + self.tau_own * self.own[None, :]                   # (own nodes, N): the diagonal part
-        logn = -0.5 * self._gaussian(r, M, self.tau_common)                 # (common nodes, own nodes, runs)
+        tau_scale = np.ones(1)
+        if u is not None and math.isfinite(scale_dof) and self.marginalise:
+            tau_scale = scale_dof / stats.chi2.ppf((np.arange(SCALE_NODES) + 0.5) / SCALE_NODES, scale_dof)
+        logn = -0.5 * self._gaussian(r, M, self.tau_common, u, tau_scale)   # ([scale nodes,] common, own nodes, runs)
         # log of the mean over the nodes, per run (scipy's logsumexp costs 5x this here, in the fits' inner loop)
-        top = logn.max(axis=(0, 1))
-        log_mean = top + np.log(np.exp(logn - top).mean(axis=(0, 1)))
+        nodes = tuple(range(logn.ndim - 1))
+        top = logn.max(axis=nodes)
+        log_mean = top + np.log(np.exp(logn - top).mean(axis=nodes))
         return float(np.sum(-2.0 * log_mean))
 
-    def chi2(self, delta, extra=None):
+    def chi2(self, delta, extra=None, scale=None, scale_dof=math.inf):
         """rᵀ C⁻¹ r at the estimated scales (τ² = 1)."""
-        r, d = self._residual(delta, extra)
+        r, d, u = self._residual(delta, extra, scale)
         M = d + self.own
         b, A = self._per_mode(self.g * r / M), self._per_mode(self.g * self.g / M)
-        x, _ = _solve(np.eye(self.k) + self.Phi * A[..., None, :], (self.Phi @ b[..., None])[..., 0])
-        return float(np.sum(np.add.reduceat(r * r / M, self.starts)) - np.sum(b * x))
+        K = np.eye(self.k) + self.Phi * A[..., None, :]
+        x, _ = _solve(K, (self.Phi @ b[..., None])[..., 0])
+        quad = np.add.reduceat(r * r / M, self.starts) - np.einsum("...i,...i->...", b, x)
+        if u is not None:
+            bu = self._per_mode(self.g * u / M)
+            xu, _ = _solve(K, (self.Phi @ bu[..., None])[..., 0])
+            ur = np.add.reduceat(u * r / M, self.starts) - np.einsum("...i,...i->...", bu, x)
+            uu = np.add.reduceat(u * u / M, self.starts) - np.einsum("...i,...i->...", bu, xu)
+            quad = quad - ur ** 2 / (1 + uu)
+        return float(np.sum(quad))
 
-    def direction_inflation(self, delta):
+    def direction_inflation(self, delta, extra=None, scale=None, scale_dof=math.inf):
         """(inflation, ν): how much more the ensemble's own packings scatter along a candidate's direction than C
         says, and how well that is known. With w = C⁻¹Δ (C at τ² = 1): the ratio of wᵀVw, V the measurement's
         variance plus (1 + 1/P) the packings' sample covariance run by run (the sandwich: what the P deviations
@@ -346,7 +421,8 @@ class Likelihood:
         the measurement's and the packings' parts of wᵀVw: P − 1 where the packings dominate, more where the
         measurement does. A few-parameter C estimated from few packings under-weights some contrasts (a slump's
         early readings against its final one): along them the likelihood-ratio statistic is inflated by this
-        factor. (1, ∞) without the ensemble's deviations."""
+        factor. (1, ∞) without the ensemble's deviations. The specimen's scale along the signature (``scale``, known to
+        ``scale_dof``: the probe packings') enters ν as a further term; ``extra`` is taken as known."""
         if self.deviations is None:
             return 1.0, math.inf
         delta = np.asarray(delta, float)
@@ -357,7 +433,12 @@ class Likelihood:
             return 1.0, math.inf
         a = float(w @ (self.var_meas * w))
         b = sum(self.inflate * float((self.deviations[:, r.index] @ w[r.index]).var(ddof=1)) for r in self.scatter.runs)
-        nu = (a + b) ** 2 / (b ** 2 / self.scatter.dof) if b > 0 else math.inf
+        c = 0.0  # the signature's variance across it is pooled over a run's readings: taken as known, as the own variances
+        if scale is not None:
+            c += sum(float(np.asarray(scale, float)[r.index][0]) * float(w[r.index] @ delta[r.index]) ** 2
+                     for r in self.scatter.runs)
+        unknown = b ** 2 / self.scatter.dof + (c ** 2 / scale_dof if math.isfinite(scale_dof) else 0.0)
+        nu = (a + b + c) ** 2 / unknown if unknown > 0 else math.inf
         return (a + b) / naive, nu
 
     def sigma(self, extra=None):
