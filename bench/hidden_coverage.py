@@ -10,6 +10,10 @@ dataset: top-1, claimed, the hidden effect's fit and intervals; overall: top-1 r
 95 % intervals with their binomial 95 % ranges. The same OUT as the null bench shares its runs.
 
     python3 bench/hidden_coverage.py --preset test --replicates 3 --refine 0 --out /tmp/null-calibration
+
+``--first-seed S`` puts the hidden data on packings S, S + 1, ... (fresh data for a change chosen on 41..64), and
+``--nulls K`` adds K null sets (no effect) on the packings after them, noise 2, 3, 4, 5 % in turn, each diagnosed
+against rotation 1 + (seed mod 4): their claims are the false-claim count on the same fresh packings.
 """
 import argparse
 import sys
@@ -23,7 +27,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from extrudem import diagnose, effects, synth  # noqa: E402
 from extrudem.results import write_json  # noqa: E402
 from hidden_campaign import HIDDEN  # noqa: E402
-from null_calibration import ensembles  # noqa: E402
+from null_calibration import NOISES, ensembles  # noqa: E402
 
 FIRST_DATA_SEED = 41
 
@@ -39,22 +43,29 @@ def main():
     ap.add_argument("--preset", default="test")
     ap.add_argument("--replicates", type=int, default=3)
     ap.add_argument("--pool", type=int, default=40, help="the null bench's pool (its ensembles)")
+    ap.add_argument("--first-seed", type=int, default=FIRST_DATA_SEED,
+                    help="the first data packing (above the pool: in no ensemble)")
+    ap.add_argument("--nulls", type=int, default=0, help="null sets on the packings after the hidden ones")
     ap.add_argument("--refine", type=int, default=0)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--out", required=True)
     a = ap.parse_args()
+    if a.first_seed <= a.pool:
+        ap.error(f"--first-seed {a.first_seed}: the data packings must lie above the pool 1..{a.pool}")
     root = Path(a.out).resolve()
     catalogue = effects.catalogue_via_yade()
     rotations = ensembles(a.pool, 8, 4, diagnose.PROBE_SEEDS)
     cases = []
     for i, (name, x, noise) in enumerate(HIDDEN):
         for j in range(a.replicates):
-            seed = FIRST_DATA_SEED + i * a.replicates + j
+            seed = a.first_seed + i * a.replicates + j
             cases.append((f"{name}={x:g}-{seed}", name, x, noise, seed, rotations[(i + j) % len(rotations)]))
+    nulls = [(f"null-{seed}", None, 0.0, NOISES[k % len(NOISES)], seed, rotations[seed % len(rotations)])
+             for k, seed in enumerate(range(a.first_seed + len(cases), a.first_seed + len(cases) + a.nulls))]
     t0 = time.time()
-    made = synth.synth_many([({n: {catalogue[n].attribute: x}}, root / "hidden" / label, root / "keys" / f"{label}.json",
-                              seed, noise) for label, n, x, noise, seed, _ in cases], 0.0, 1, a.preset,
-                            work=root / "runs", workers=a.workers)
+    made = synth.synth_many([({n: {catalogue[n].attribute: x}} if n else {}, root / ("hidden" if n else "null") / label,
+                              root / "keys" / f"{label}.json", seed, noise) for label, n, x, noise, seed, _ in cases + nulls],
+                            0.0, 1, a.preset, work=root / "runs", workers=a.workers)
     t1 = time.time()
     rows = []
     for r, seeds in rotations:
@@ -70,6 +81,16 @@ def main():
                          "interval95": fit["interval95"], "in68": fit["interval"][0] <= x <= fit["interval"][1],
                          "in95": fit["interval95"][0] <= x <= fit["interval95"][1], "p": fit["p_value"],
                          "chi2_before": d["chi2_before"], "chi2_after": d["chi2_after"], "n": d["observations"]})
+    null_rows = []
+    for r, seeds in rotations:
+        mine = [(c, m) for c, m in zip(nulls, made[len(cases):]) if c[5][0] == r]
+        found = diagnose.diagnose_many([(m[0], root / "null-diagnosis" / c[0]) for c, m in mine], a.preset,
+                                       seeds=seeds, refine=a.refine, runs=root / "runs", workers=a.workers,
+                                       reports=False, catalogue=catalogue, progress=None)
+        for ((label, _, _, noise, seed, _), _), d in zip(mine, found):
+            null_rows.append({"case": label, "noise": noise, "data_seed": seed, "rotation": r, "claimed": d["claimed"],
+                              "strengths": d["strengths"], "best_p": min(c["p_value"] for c in d["candidates"]),
+                              "chi2_before": d["chi2_before"], "n": d["observations"]})
     t2 = time.time()
     n = len(rows)
     summary = {"preset": a.preset, "replicates": a.replicates, "refine": a.refine, "synth_s": round(t1 - t0),
@@ -77,7 +98,9 @@ def main():
     for key in ("top1", "in68", "in95"):
         k = sum(r[key] for r in rows)
         summary[key] = {"count": k, "rate": k / n, "range95": binomial_range(k, n)}
-    write_json(root / "hidden-coverage.json", summary)
+    summary["nulls"] = null_rows
+    summary["null_claims"] = sum(bool(r["claimed"]) for r in null_rows)
+    write_json(root / f"hidden-coverage{'' if a.first_seed == FIRST_DATA_SEED else f'-from{a.first_seed}'}.json", summary)
     print("| case | claimed | fit (68 % / 95 %) | in 68 / 95 |")
     print("|---|---|---|---|")
     for r in rows:
@@ -87,6 +110,10 @@ def main():
     for key in ("top1", "in68", "in95"):
         s = summary[key]
         print(f"{key}: {s['count']} of {n} ({s['rate']:.0%}; 95 % range {s['range95'][0]:.0%}-{s['range95'][1]:.0%})")
+    for r in null_rows:
+        print(f"{r['case']}: {', '.join(r['claimed']) or 'no claim'} (best p {r['best_p']:.3g})")
+    if null_rows:
+        print(f"null claims: {summary['null_claims']} of {len(null_rows)}")
 
 
 if __name__ == "__main__":
