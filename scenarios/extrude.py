@@ -39,6 +39,6 @@ scenario_io.write_csv(f"{args.out}/force.csv", ["time_s", "piston_force_N", "ext
 results.write_json(f"{args.out}/extrusion.json", result)
 saves.clear()
 print(f"extrude {args.mix} D{args.nozzle} ({args.preset}): final piston force {result['piston_force_N'][-1]:.2f} N, "
-      f"extruded {1e3 * result['extruded_mass_kg'][-1]:.1f} g, outflow / swept {result.get('outflow_over_swept') or 0:.2f}, "
+      f"extruded {1e3 * result['extruded_mass_kg'][-1]:.1f} g, {result.get('state', '?')} ({result.get('why', '')}), "
       f"clogged={result['clogged']}, "
       f"{result['wall_time_s']:.0f} s; wrote {args.out}/extrusion.json")

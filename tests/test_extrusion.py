@@ -134,3 +134,14 @@ def test_the_column_s_state_by_mass_conservation():
     late = t >= 2.0
     expected = np.mean(area * v / extrusion.column_volume(z[late], d))  # d(rho)/dt / rho = A v / V(t)
     assert jam["compaction_rate_per_s"] == pytest.approx(expected, rel=0.05)
+
+
+def test_the_run_s_end_is_named_flowing_jammed_or_compacting():
+    """Steady outflow is a flow whatever the stroke; no outflow is a jam only once the piston has gone 80 % of the
+    way (before, the soft shells may still be compacting); anything else is the transient, with no verdict."""
+    assert extrusion.extrusion_state(0.95, 0.01, 0.3)["state"] == "flowing"
+    assert extrusion.extrusion_state(0.05, 0.2, 0.85)["state"] == "jammed"
+    assert extrusion.extrusion_state(0.05, 0.2, 0.5)["state"] == "compacting"
+    assert extrusion.extrusion_state(0.5, 0.1, 0.9)["state"] == "compacting"
+    why = extrusion.extrusion_state(0.23, 0.486, 0.46)["why"]
+    assert "outflow 0.23" in why and "48.6 %/s" in why and "46 %" in why

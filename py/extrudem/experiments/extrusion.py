@@ -153,6 +153,10 @@ def run(omega, handle, watchdog=None, effects=None, checkpoint=None):
         watchdog.check(omega, f"(piston force {omega.forces.f(handle.piston_id)[2]:.3g} N)")
         pos = np.array([omega.bodies[i].state.pos for i in c.ids])
         mass = np.array([omega.bodies[i].state.mass for i in c.ids])
+        if "core_volume" not in p:  # the cores' volumes [m3]: rigid, so the column's skeleton is what they fill
+            cores = np.array([omega.bodies[i].shape.radius for i in c.ids]) - c.sizes.shell_thickness
+            p["core_volume"] = (4.0 / 3.0 * math.pi * cores ** 3).tolist()
+        p.setdefault("column_cores_m3", []).append(float(np.sum(np.array(p["core_volume"])[pos[:, 2] >= 0])))
         handle.samples.append((omega.time - t0, float(np.mean(reads)),
                                float(mass[pos[:, 2] < 0].sum())))
         p.setdefault("nozzle_load", []).append(nozzle_load(omega, handle))
@@ -164,8 +168,14 @@ def run(omega, handle, watchdog=None, effects=None, checkpoint=None):
     verdict = clogging(t, force, extruded, c.mix.density, s["piston_speed"])
     load = p.get("nozzle_load", [])
     piston_z = p.get("piston_z", [])
-    column = (column_state(t, extruded, np.array(piston_z), p["mass_kg"], handle.outlet_diameter, s["piston_speed"])
-              if len(piston_z) == len(t) else {})  # a run resumed from a checkpoint made before piston_z was kept
+    column = {}
+    if len(piston_z) == len(t) == len(p.get("column_cores_m3", [])):  # not if resumed from a checkpoint made before
+        column = column_state(t, extruded, np.array(piston_z), p["mass_kg"], handle.outlet_diameter, s["piston_speed"])
+        column["core_fraction"] = (np.array(p["column_cores_m3"]) / column_volume(np.array(piston_z),
+                                                                                  handle.outlet_diameter)).tolist()
+        start = piston_z[0] + s["piston_speed"] * t[0]  # the piston's height when it set off
+        column.update(extrusion_state(column["outflow_over_swept"], column["compaction_rate_per_s"],
+                                      (start - piston_z[-1]) / start))
     filament = filament_geometry(omega, c.ids)
     return {
         "outlet_diameter_m": handle.outlet_diameter,
@@ -208,6 +218,28 @@ def column_state(t, extruded, piston_z, mass, outlet_diameter, piston_speed, win
     rate = np.polyfit(t[late], density[late], 1)[0] / np.mean(density[late])
     return {"column_density_kg_m3": density.tolist(), "outflow_over_swept": float(outflow / swept),
             "compaction_rate_per_s": float(rate)}
+
+
+STEADY_FLOW = 0.9      # outflow over the swept mass at or above which a column flows steadily
+NO_FLOW = 0.1          # below which nothing comes out
+JAM_STROKE = 0.8       # the share of the column the piston must have travelled before no outflow is a jam: a column
+#                        that flowed nowhere by then holds its mass in a fifth of its volume, where every flowing run
+#                        measured holds it in half (docs/scenarios.md)
+
+
+def extrusion_state(outflow_over_swept, compaction_rate, stroke_fraction):
+    """What the run's end is, in words: ``flowing`` (a steady state: the outflow at least STEADY_FLOW of the mass the
+    piston sweeps), ``jammed`` (below NO_FLOW after the piston travelled JAM_STROKE of the column) or
+    ``compacting`` (the run ends in the soft shells' transient: no verdict on clogging can be read from it)."""
+    if outflow_over_swept is None:
+        return {"state": "unknown", "why": "too few samples in the run's last half"}
+    numbers = (f"outflow {outflow_over_swept:.2f} of the mass the piston sweeps, the column compacting at "
+               f"{100 * compaction_rate:.1f} %/s, the piston through {100 * stroke_fraction:.0f} % of the column")
+    if outflow_over_swept >= STEADY_FLOW:
+        return {"state": "flowing", "why": numbers}
+    if outflow_over_swept < NO_FLOW and stroke_fraction >= JAM_STROKE:
+        return {"state": "jammed", "why": numbers}
+    return {"state": "compacting", "why": numbers}
 
 
 def nozzle_load(omega, handle):
