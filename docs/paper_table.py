@@ -36,7 +36,8 @@ for _, r in table.iterrows():
         else:
             paper = (f"{v:g} {unit}" if v == v else "") + (f" ({'< ' if b == 'upper' else ''}{e:.1%})" if e == e else "")
     if r.experiment == "clogging":
-        ours = "clogged in " + f"{sum(bool(r[c]) for c in seeds if r[c] == r[c])} of {int(r.packings)}"
+        ours = ("clogged in " + f"{sum(bool(r[c]) for c in seeds if r[c] == r[c])} of {int(r.packings)}" if r.packings
+                else "no verdict (the runs end while the column compacts)")
         measured = "clogged" if r.measured else "not clogged"
         errors = f"{int(r.packings_failing)} of {int(r.packings)} wrong", ""
     else:

@@ -1,5 +1,6 @@
 """Piston extrusion at the `test` preset: the force rises as the outlet narrows; the narrowest outlet
-(ratio a = 3 to the largest aggregate) clogs, the widest (a = 7) does not."""
+(ratio a = 3 to the largest aggregate) clogs, the widest (a = 7) does not (the paper's verdict: at `test` the runs
+end before a verdict can be read); mass conservation; the column's state; bad input refused."""
 import numpy as np
 import pytest
 
@@ -31,10 +32,30 @@ def test_force_rises_as_the_outlet_narrows(runs):
     assert np.diff(narrow["time_s"]) == pytest.approx(0.1, abs=0.011)
 
 
+@pytest.mark.xfail(reason="measured 2026-12-18 (83a9a9e + the verdict by mass conservation): at `test` (30 mm barrel, "
+                          "1.2 s) both runs end while the column compacts, 15 mm and 35 mm alike, so no verdict is given "
+                          "(clogged None); the old verdict's 'clogged' at 15 mm was the transient. The paper's verdict "
+                          "(ratio 3 clogs, 7 does not) needs a run that reaches a steady state or a jam")
 def test_narrowest_outlet_clogs_and_the_widest_does_not(runs):
     assert runs[15][0]["clogged"] is True
     assert runs[35][0]["clogged"] is False
     assert runs[35][0]["extruded_mass_kg"][-1] > 2 * runs[15][0]["extruded_mass_kg"][-1]
+
+
+def test_a_run_that_ends_in_the_compaction_gives_no_clogging_verdict(runs):
+    """The verdict follows the run's state, and a state of `compacting` is not read as either answer: its observation
+    is not predicted, with the numbers that say why."""
+    from extrudem.data import Observation
+    from extrudem.experiments.extrusion import EXPERIMENT
+    for result, _, _ in runs.values():
+        assert result["state"] in ("flowing", "jammed", "compacting")
+        assert result["clogged"] == {"flowing": False, "jammed": True, "compacting": None}[result["state"]]
+        value, note = EXPERIMENT.predict(Observation("clogging", "M1", result["outlet_diameter_m"], float("nan"), 1.0,
+                                                     float("nan"), "", "", ""), result)
+        if result["state"] == "compacting":
+            assert value is None and "no verdict" in note and "outflow" in note
+        else:
+            assert value == float(result["clogged"]) and result["state"] in note
 
 
 def test_mass_is_conserved(runs):

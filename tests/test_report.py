@@ -26,7 +26,13 @@ def test_every_observation_has_a_prediction_and_the_report_renders(paper):
     wanted = [o for o in observations if o.experiment not in rheology]
     assert len(table) == len(observations)
     predicted = table[~table.experiment.isin(rheology)]
-    assert predicted.predicted.notna().sum() >= len(wanted) - 3  # a short filament may have no width
+    # every observation is predicted, or says why not: a short filament has no width, and a run that ends while its
+    # column still compacts gives no clogging verdict (experiments/extrusion.py; at `test` every run does)
+    missing = predicted[predicted.predicted.isna()]
+    assert set(missing.experiment) <= {"filament_width", "clogging"}, missing
+    assert missing.model_note.str.len().gt(0).all(), missing
+    assert (missing.experiment == "filament_width").sum() <= 3
+    assert len(predicted) == len(wanted)
     with open(out / "comparison.csv") as f:
         assert len(list(csv.DictReader(f))) == len(observations)
     for name in FIGURES:

@@ -9,9 +9,15 @@ moves down at a set speed (paper: 15 mm/s in simulation, 20 mm/s in the experime
 Outputs every 0.1 s (the load cell's sampling): the force on the piston [N], the extruded mass [kg]
 (particles below the outlet). The force at t is the load cell's reading: the mean of LOAD_CELL_READS
 readings spread evenly over the 0.1 s before t. The DEM force on the piston jumps with every contact
-made or lost, so a single step's value is a poor reading (a real load cell's output is filtered too). Clogging verdict, stated criterion: over the last ``window`` of the
-run the outflow is below ``flow_fraction`` of the flow the piston displaces (bulk density x barrel
-area x piston speed) while the piston force grows.
+made or lost, so a single step's value is a poor reading (a real load cell's output is filtered too).
+
+Clogging verdict, by mass conservation (``column_state``, ``extrusion_state``): over the run's last half the outflow
+is compared with the mass the piston sweeps at the column's own density. At least STEADY_FLOW of it: the nozzle
+flows (not clogged). Below NO_FLOW after the piston went JAM_STROKE of the column: jammed (clogged). Anything else:
+the run ends while the soft shells still compact the column, and no verdict is given (``clogged`` None, the
+clogging observation not predicted), as a force later than the run is not: a longer run is needed
+(``--barrel-height``, ``--duration``). Until 2026-12-18 the verdict compared the outflow with the bulk density's
+displaced mass, which called a column still compacting clogged or not by where the transient stood.
 """
 import math
 from dataclasses import dataclass, field
@@ -165,7 +171,6 @@ def run(omega, handle, watchdog=None, effects=None, checkpoint=None):
         checkpoint.keep(omega, handle)
     inertial = p["inertial"]
     t, force, extruded = map(np.array, zip(*handle.samples))
-    verdict = clogging(t, force, extruded, c.mix.density, s["piston_speed"])
     load = p.get("nozzle_load", [])
     piston_z = p.get("piston_z", [])
     column = {}
@@ -176,12 +181,15 @@ def run(omega, handle, watchdog=None, effects=None, checkpoint=None):
         start = piston_z[0] + s["piston_speed"] * t[0]  # the piston's height when it set off
         column.update(extrusion_state(column["outflow_over_swept"], column["compaction_rate_per_s"],
                                       (start - piston_z[-1]) / start))
+    state = column.get("state", "unknown")
+    slope = np.polyfit(t[t >= t[-1] / 2], force[t >= t[-1] / 2], 1)[0] if len(t) >= 4 else 0.0
     filament = filament_geometry(omega, c.ids)
     return {
         "outlet_diameter_m": handle.outlet_diameter,
         "ratio_a": handle.outlet_diameter / (D_MAX_MM * 1e-3),
         "time_s": t.tolist(), "piston_force_N": force.tolist(), "extruded_mass_kg": extruded.tolist(),
-        "clogged": verdict["clogged"], "clogging": verdict, **filament, **column,
+        "clogged": {"flowing": False, "jammed": True}.get(state), "force_slope_N_per_s": float(slope),
+        **filament, **column,
         "nozzle_core_load_share": [x[0] for x in load], "nozzle_contacts": [x[1] for x in load],
         "nozzle_core_contacts": [x[2] for x in load],
         "particles": len(c.ids), "porosity": c.porosity, "pfc_porosity": c.pfc_porosity,
@@ -279,18 +287,6 @@ def filament_geometry(omega, ids):
             "middle_section": section}
 
 
-def clogging(t, force, extruded, bulk_density, piston_speed, window=0.5, flow_fraction=0.1):
-    """The verdict of the module doc, with the numbers it rests on."""
-    t, force, extruded = map(np.asarray, (t, force, extruded))
-    late = t >= t[-1] * (1 - window)
-    displaced = bulk_density * math.pi * (BARREL_DIAMETER / 2) ** 2 * piston_speed  # [kg/s]
-    outflow = np.polyfit(t[late], extruded[late], 1)[0] if late.sum() >= 2 else 0.0
-    force_slope = np.polyfit(t[late], force[late], 1)[0] if late.sum() >= 2 else 0.0
-    return {"clogged": bool(outflow < flow_fraction * displaced and force_slope > 0),
-            "outflow_kg_per_s": float(outflow), "displaced_kg_per_s": float(displaced),
-            "force_slope_N_per_s": float(force_slope), "window_fraction": window, "flow_fraction": flow_fraction}
-
-
 # --- the extrusion in the registry: what a dataset may hold of it, and how a run predicts it --------------
 
 _RECORD = (0.0, EXTRUSION_RECORD)
@@ -342,7 +338,10 @@ class ExtrusionTest(Experiment):
 
     def predict(self, o, r):
         if o.experiment == "clogging":
-            return float(r["clogged"]), ""
+            if r["clogged"] is None:  # the run ended inside the column's compaction: no verdict (module doc)
+                return None, (f"no verdict: the run ends {r.get('state', 'before a steady state')} "
+                              f"({r.get('why', 'no column state in this run')}); a longer run (preset) is needed")
+            return float(r["clogged"]), f"{r['state']}: {r['why']}"
         if o.experiment == "filament_width":
             w = r["filament_mean_width_m"]
             return (None, "filament too short to measure") if w is None else (w, "")
@@ -448,15 +447,16 @@ def _clogging_figure(ctx, path):
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(5, 3.4))
     for (mix, d), r in ctx.results.items():
-        ax.scatter([_ratio(d)], [ctx.mixes[mix].fineness_modulus], s=160, c="tab:red" if r["clogged"] else "tab:green",
-                   alpha=0.6)
+        colour = {True: "tab:red", False: "tab:green"}.get(r["clogged"], "tab:grey")
+        ax.scatter([_ratio(d)], [ctx.mixes[mix].fineness_modulus], s=160, c=colour, alpha=0.6)
     for o in ctx.observations:
         if o.experiment == "clogging":
             ax.scatter([_ratio(o.nozzle * 1e3)], [ctx.mixes[o.mix].fineness_modulus], s=40,
                        marker="x" if o.value else "+", c="k")
     ax.set_xlabel("nozzle ratio D / d_max")
     ax.set_ylabel("fineness modulus")
-    ax.set_title("DEM: red clogged, green flowing; measured: x clogged, + flowing", fontsize=8)
+    ax.set_title("DEM: red jammed, green flowing, grey still compacting (no verdict); measured: x clogged, "
+                 "+ flowing", fontsize=7)
     save(fig, path)
 
 
