@@ -152,7 +152,7 @@ def test_the_column_s_state_by_mass_conservation():
     assert steady["column_density_kg_m3"] == pytest.approx([rho] * len(t), rel=1e-12)
     jam = extrusion.column_state(t, 0 * t, z, mass, d, v)
     assert jam["outflow_over_swept"] == pytest.approx(0.0, abs=1e-12)
-    late = t >= 2.0
+    late = t >= t[-1] - extrusion.STATE_WINDOW - 1e-9  # the run's last second
     expected = np.mean(area * v / extrusion.column_volume(z[late], d))  # d(rho)/dt / rho = A v / V(t)
     assert jam["compaction_rate_per_s"] == pytest.approx(expected, rel=0.05)
 

@@ -11,7 +11,7 @@ Outputs every 0.1 s (the load cell's sampling): the force on the piston [N], the
 readings spread evenly over the 0.1 s before t. The DEM force on the piston jumps with every contact
 made or lost, so a single step's value is a poor reading (a real load cell's output is filtered too).
 
-Clogging verdict, by mass conservation (``column_state``, ``extrusion_state``): over the run's last half the outflow
+Clogging verdict, by mass conservation (``column_state``, ``extrusion_state``): over the run's last second the outflow
 is compared with the mass the piston sweeps at the column's own density. At least STEADY_FLOW of it: the nozzle
 flows (not clogged). Below NO_FLOW after the piston went JAM_STROKE of the column: jammed (clogged). Anything else:
 the run ends while the soft shells still compact the column, and no verdict is given (``clogged`` None, the
@@ -208,17 +208,20 @@ def column_volume(z, outlet_diameter):
     return math.pi * h / 3 * (r * r + r * top + top * top) + math.pi * R * R * np.maximum(z - z_cone, 0.0)
 
 
-def column_state(t, extruded, piston_z, mass, outlet_diameter, piston_speed, window=0.5):
+STATE_WINDOW = 1.0  # [s] the run's end the state is read over: 10 load-cell samples
+
+
+def column_state(t, extruded, piston_z, mass, outlet_diameter, piston_speed, window=STATE_WINDOW):
     """Where the extrusion is, by mass conservation: the column between the outlet and the piston holds the mass not
     yet extruded, so its mean density [kg/m3] is (mass - extruded) / its volume; a steady state has a constant one,
     its outflow then equal to the mass the piston sweeps at that density, density x barrel area x piston speed.
-    Over the last ``window`` of the run: the outflow's ratio to that swept mass (1 in a steady state, 0 in a jam or
+    Over the run's last ``window`` [s]: the outflow's ratio to that swept mass (1 in a steady state, 0 in a jam or
     while the column compacts) and the column's relative compaction rate [1/s] (0 in a steady state).
     The soft shells let the column compact far more than a real concrete does (at `paper` M1 D20 by about 40 %
     before it flows, docs/comparison.md), so a short run ends inside that transient."""
     t, extruded, piston_z = map(np.asarray, (t, extruded, piston_z))
     density = (mass - extruded) / column_volume(piston_z, outlet_diameter)
-    late = t >= t[-1] * (1 - window)
+    late = t >= t[-1] - window - 1e-9
     if late.sum() < 2:
         return {"column_density_kg_m3": density.tolist(), "outflow_over_swept": None, "compaction_rate_per_s": None}
     outflow = np.polyfit(t[late], extruded[late], 1)[0]
@@ -240,7 +243,7 @@ def extrusion_state(outflow_over_swept, compaction_rate, stroke_fraction):
     piston sweeps), ``jammed`` (below NO_FLOW after the piston travelled JAM_STROKE of the column) or
     ``compacting`` (the run ends in the soft shells' transient: no verdict on clogging can be read from it)."""
     if outflow_over_swept is None:
-        return {"state": "unknown", "why": "too few samples in the run's last half"}
+        return {"state": "unknown", "why": "too few samples at the run's end"}
     numbers = (f"outflow {outflow_over_swept:.2f} of the mass the piston sweeps, the column compacting at "
                f"{100 * compaction_rate:.1f} %/s, the piston through {100 * stroke_fraction:.0f} % of the column")
     if outflow_over_swept >= STEADY_FLOW:
