@@ -157,6 +157,16 @@ def test_the_column_s_state_by_mass_conservation():
     assert jam["compaction_rate_per_s"] == pytest.approx(expected, rel=0.05)
 
 
+def test_the_force_s_trend_is_read_over_the_state_s_window():
+    """A force that rose for most of the run and then holds is on a plateau over the last second (rate 0); a force
+    rising at a constant 40 N/s has that rate: the window is the state's, not the run's last half."""
+    t = np.linspace(0.1, 7.0, 70)
+    plateau = np.where(t < 5.5, 90.0 * t, 90.0 * 5.5)
+    assert extrusion.force_rate(t, plateau) == pytest.approx(0.0, abs=1e-9)
+    assert extrusion.force_rate(t, 40.0 * t + 3.0) == pytest.approx(40.0, rel=1e-9)
+    assert extrusion.force_rate(t[:1], plateau[:1]) is None
+
+
 def test_the_run_s_end_is_named_flowing_jammed_or_compacting():
     """Steady outflow is a flow whatever the stroke; no outflow is a jam only once the piston has gone 80 % of the
     way (before, the soft shells may still be compacting); anything else is the transient, with no verdict."""

@@ -150,6 +150,7 @@ def run(omega, handle, watchdog=None, effects=None, checkpoint=None):
     p = handle.progress
     t0 = p["t_begin"]
     steps_per_read = max(1, int(round(SAMPLE_PERIOD / LOAD_CELL_READS / omega.dt)))
+    core_volume = None
     while omega.time - t0 < s["duration"] - 1e-12:
         reads = []
         for _ in range(LOAD_CELL_READS):
@@ -159,10 +160,10 @@ def run(omega, handle, watchdog=None, effects=None, checkpoint=None):
         watchdog.check(omega, f"(piston force {omega.forces.f(handle.piston_id)[2]:.3g} N)")
         pos = np.array([omega.bodies[i].state.pos for i in c.ids])
         mass = np.array([omega.bodies[i].state.mass for i in c.ids])
-        if "core_volume" not in p:  # the cores' volumes [m3]: rigid, so the column's skeleton is what they fill
-            cores = np.array([omega.bodies[i].shape.radius for i in c.ids]) - c.sizes.shell_thickness
-            p["core_volume"] = (4.0 / 3.0 * math.pi * cores ** 3).tolist()
-        p.setdefault("column_cores_m3", []).append(float(np.sum(np.array(p["core_volume"])[pos[:, 2] >= 0])))
+        if core_volume is None:  # the cores' volumes [m3]: rigid, so the column's skeleton is what they fill
+            core_volume = 4.0 / 3.0 * math.pi * (np.array([omega.bodies[i].shape.radius for i in c.ids])
+                                                 - c.sizes.shell_thickness) ** 3
+        p.setdefault("column_cores_m3", []).append(float(np.sum(core_volume[pos[:, 2] >= 0])))
         handle.samples.append((omega.time - t0, float(np.mean(reads)),
                                float(mass[pos[:, 2] < 0].sum())))
         p.setdefault("nozzle_load", []).append(nozzle_load(omega, handle))
@@ -182,14 +183,13 @@ def run(omega, handle, watchdog=None, effects=None, checkpoint=None):
         column.update(extrusion_state(column["outflow_over_swept"], column["compaction_rate_per_s"],
                                       (start - piston_z[-1]) / start))
     state = column.get("state", "unknown")
-    slope = np.polyfit(t[t >= t[-1] / 2], force[t >= t[-1] / 2], 1)[0] if len(t) >= 4 else 0.0
     filament = filament_geometry(omega, c.ids)
     return {
         "outlet_diameter_m": handle.outlet_diameter,
         "ratio_a": handle.outlet_diameter / (D_MAX_MM * 1e-3),
         "time_s": t.tolist(), "piston_force_N": force.tolist(), "extruded_mass_kg": extruded.tolist(),
-        "clogged": {"flowing": False, "jammed": True}.get(state), "force_slope_N_per_s": float(slope),
-        **filament, **column,
+        "clogged": {"flowing": False, "jammed": True}.get(state),
+        "force_rate_N_per_s": force_rate(t, force), **filament, **column,
         "nozzle_core_load_share": [x[0] for x in load], "nozzle_contacts": [x[1] for x in load],
         "nozzle_core_contacts": [x[2] for x in load],
         "particles": len(c.ids), "porosity": c.porosity, "pfc_porosity": c.pfc_porosity,
@@ -229,6 +229,14 @@ def column_state(t, extruded, piston_z, mass, outlet_diameter, piston_speed, win
     rate = np.polyfit(t[late], density[late], 1)[0] / np.mean(density[late])
     return {"column_density_kg_m3": density.tolist(), "outflow_over_swept": float(outflow / swept),
             "compaction_rate_per_s": float(rate)}
+
+
+def force_rate(t, force, window=STATE_WINDOW):
+    """[N/s] the piston force's trend over the run's last ``window`` [s], the window its state is read over: about 0
+    on a plateau (a steady flow), rising in a jam; None with fewer than 2 samples there."""
+    t, force = np.asarray(t), np.asarray(force)
+    late = t >= t[-1] - window - 1e-9
+    return float(np.polyfit(t[late], force[late], 1)[0]) if late.sum() >= 2 else None
 
 
 STEADY_FLOW = 0.9      # outflow over the swept mass at or above which a column flows steadily
