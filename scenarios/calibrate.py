@@ -38,7 +38,7 @@ result = calibration.calibrate(c.mix, lambda mix: (forces[:, 0], forces[:, 1]), 
 start = c.material.maxCompForce
 result.update(mix=args.mix, preset=args.preset, seed=args.seed, starting_force_N=start,
               comp_factor=args.comp_factor * result["max_comp_force_N"] / start,
-              specimen_height_m=specimen.z_top, band_m=band, pfc_porosity=c.pfc_porosity, particles=len(c.ids),
+              specimen_height_m=specimen.z_top, band_m=band, scale=c.sizes.scale, pfc_porosity=c.pfc_porosity, particles=len(c.ids),
               density_kg_m3=c.mix.density, units="SI (m, kg, s, N)", **saves.provenance())
 scenario_io.write_csv(f"{args.out}/contact_forces.csv", ["height_m", "normal_force_N"], forces)
 results.write_json(f"{args.out}/calibration.json", result)

@@ -129,3 +129,36 @@ def test_the_slump_flow_is_table_2_s_within_the_paper_s_own_error(calibrated_m1)
     """Table 2, M1: slump flow 230 mm; the paper's model is 3.4 % off (238 mm)."""
     s, _ = calibrated_m1
     assert error_as_paper(s["slump_flow_m"], 0.230) <= 0.034, s["slump_flow_m"]
+
+
+def test_the_factor_is_carried_to_the_particles_size_by_the_coarse_graining_rule():
+    """k (s_cal / s)^0.46: unchanged at the calibration's own size, larger at finer sizes, and carrying it in two
+    steps (4 -> 2 -> 1) is carrying it in one; a size outside (0, 10] is refused by name."""
+    from extrudem.validate import ParameterError
+    assert calibration.factor_at_scale(16.5, 3.0, 3.0) == pytest.approx(16.5, rel=1e-12)
+    assert calibration.factor_at_scale(16.5, 3.0, 1.0) == pytest.approx(16.5 * 3 ** 0.46, rel=1e-12)
+    two_steps = calibration.factor_at_scale(calibration.factor_at_scale(14.0, 4.0, 2.0), 2.0, 1.0)
+    assert two_steps == pytest.approx(calibration.factor_at_scale(14.0, 4.0, 1.0), rel=1e-12)
+    with pytest.raises(ParameterError, match=r"particles_at=0: must be in \(0, 10\]"):
+        calibration.factor_at_scale(16.5, 3.0, 0.0)
+    with pytest.raises(ParameterError, match=r"factor=-1: must be > 0"):
+        calibration.factor_at_scale(-1.0, 3.0, 1.0)
+
+
+def test_a_campaign_gives_each_test_the_factor_of_its_own_particle_size(tmp_path):
+    """The `quick` slump runs the cone of its calibration (s = 3): the calibrated factor as it is; the extrusion runs
+    real-size particles: the factor carried to s = 1. A calibration written before it recorded its scale is read at
+    its preset's."""
+    import json
+
+    from extrudem import data, study
+    observations = data.load_dataset(data.BUNDLED)[0]
+    model = study.Model("quick")
+    for recorded in ({"scale": 3.0}, {}):
+        folder = model.folder(tmp_path) / "calibration-M1"
+        folder.mkdir(parents=True, exist_ok=True)
+        (folder / "calibration.json").write_text(json.dumps({"comp_factor": 10.0, "preset": "quick", **recorded}))
+        jobs = [j for j in study.test_jobs(observations, model, tmp_path, tmp_path) if " M1 " in f" {j.name} "]
+        factors = {j.script.rsplit("/", 1)[1]: float(j.args[j.args.index("--comp-factor") + 1]) for j in jobs}
+        assert factors["slump.py"] == pytest.approx(10.0, rel=1e-12)
+        assert factors["extrude.py"] == pytest.approx(10.0 * 3 ** 0.46, rel=1e-12)

@@ -77,3 +77,22 @@ def calibrate(mix, simulate, band=0.010, top=10, height=0.3, r_bottom=0.1, r_top
     held = int(np.sum(np.floor(np.asarray(heights, float) / band) == math.floor(centre / band)))
     return {"yield_height_m": z, "stress_at_yield_height_Pa": cone_stress(z, mix.density, height, r_bottom, r_top),
             "bands": bands, "max_comp_force_N": f, "band_contacts": held}
+
+
+# The calibrated factor k (F_max,comp over the von Mises start) against the coarse-graining factor s of the cone it
+# was calibrated on (docs/resolution.md): log k = 3.32 - 0.46 (+- 0.12) log s over 12 calibrations of M1 at s = 2 to 4,
+# fitted before the `paper` calibration, which measured 26.28 at s = 1 (packing 1) where the law gave 27.5. Why k
+# moves: the band at the yield height holds about s^-2 more contacts at finer sizes, and the mean of its 10 largest
+# forces reaches further into their distribution's tail.
+FACTOR_SCALE_EXPONENT = 0.46
+
+
+def factor_at_scale(factor, calibrated_at, particles_at, exponent=FACTOR_SCALE_EXPONENT):
+    """The calibrated factor for particles coarse-grained by ``particles_at`` (1: real sizes), from a calibration
+    made at ``calibrated_at``: k (s_cal / s_run)^exponent. The paper calibrates and extrudes at the same (real) sizes;
+    a `quick` campaign calibrates at s = 3 and extrudes real-size particles, whose shells the real sizes' factor
+    holds together."""
+    require("calibrated_at", calibrated_at, 0 < calibrated_at <= 10, "in (0, 10] (a coarse-graining factor)")
+    require("particles_at", particles_at, 0 < particles_at <= 10, "in (0, 10] (a coarse-graining factor)")
+    require("factor", factor, factor > 0, "> 0 (a calibrated F_max,comp factor)")
+    return float(factor) * (calibrated_at / particles_at) ** exponent

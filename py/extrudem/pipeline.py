@@ -8,7 +8,7 @@ import time
 from pathlib import Path
 
 from . import compare as comparison
-from . import data, mix, report, results, study
+from . import calibration, data, experiments, mix, report, results, study
 
 
 def load(data_dir):
@@ -62,11 +62,19 @@ def _compare(observations, reference, mixes, data_dir, models, out, workers, pro
                 f"the mean over packing seeds {', '.join(str(m.seed) for m in models)} (figures of runs: seed {model.seed})")
     text = (f"preset {model.preset}, {packings}, effects: {model.effects_text or 'none'}; "
             f"piston {model.piston_speed} m/s, conveyor {model.conveyor_speed} m/s; calibrated F_max,comp factor "
-            f"per mix: {factors}; runs and comparison took {seconds:.0f} s (finished runs reused).")
+            f"per mix: {factors}, at the slump's particle size (a test with other particle sizes takes it by the "
+            f"coarse-graining rule k (s_cal / s)^{calibration.FACTOR_SCALE_EXPONENT:g}: the extrusion's real sizes "
+            f"{extrusion_carry(model.preset):.2f} times it); runs and comparison took {seconds:.0f} s (finished runs reused).")
     page = report.write(out, table, observations, reference, finished[0], mixes, text, model)
     if ledger_path:
         record_version(ledger_path, observations, predict, model, data_dir, tolerance)
     return table, page
+
+
+def extrusion_carry(preset):
+    """The factor the coarse-graining rule multiplies the slump's calibrated factor by for the extrusion's particles."""
+    slump, extrusion = experiments.REGISTRY["slump"], experiments.REGISTRY["extrusion"]
+    return calibration.factor_at_scale(1.0, slump.particle_scale(preset), extrusion.particle_scale(preset))
 
 
 def with_inputs(model, data_dir):

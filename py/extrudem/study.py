@@ -13,7 +13,7 @@ import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from . import campaign, experiments, presets, runtime
+from . import calibration, campaign, experiments, presets, runtime
 from .results import read_json
 from .validate import require
 
@@ -83,8 +83,16 @@ def calibration_jobs(observations, model, out, data_dir):
             for mix in _mixes(needed(observations, model))]
 
 
-def comp_factor(model, out, mix):
-    return read_json(model.folder(out) / f"calibration-{mix}" / "calibration.json")["comp_factor"]
+def comp_factor(model, out, mix, experiment=None):
+    """The mix's calibrated factor; with ``experiment``, carried to that experiment's particle size by the
+    coarse-graining rule (calibration.factor_at_scale): the `quick` cone is calibrated at s = 3, its extrusions
+    run real-size particles."""
+    c = read_json(model.folder(out) / f"calibration-{mix}" / "calibration.json")
+    if experiment is None:
+        return c["comp_factor"]
+    # calibrations written before they recorded their scale ran at their preset's
+    calibrated_at = c.get("scale") or experiments.REGISTRY["slump"].particle_scale(c["preset"])
+    return calibration.factor_at_scale(c["comp_factor"], calibrated_at, experiment.particle_scale(model.preset))
 
 
 def calibrated(model, out, mix):
@@ -96,8 +104,8 @@ def test_jobs(observations, model, out, data_dir, planning=False):
     factor of an unfinished calibration written "<calibrated>")."""
     runs = needed(observations, model)
 
-    def factor(mix):
-        return comp_factor(model, out, mix) if calibrated(model, out, mix) else "<calibrated>"
+    def factor(mix, e):
+        return comp_factor(model, out, mix, e) if calibrated(model, out, mix) else "<calibrated>"
     root = model.folder(out) / model.tag
     extra = (["--effects", model.effects_text] if model.effects else []) + ["--packings", model.folder(out) / "packings"]
     jobs = []
@@ -109,7 +117,7 @@ def test_jobs(observations, model, out, data_dir, planning=False):
             folder = root / e.folder(key)
             jobs.append(campaign.Job(f"{e.folder(key).replace('-', ' ')} {model.tag}", _script(e.script),
                                      _common(model, key[0], data_dir) + e.arguments(key, model)
-                                     + ["--comp-factor", factor(key[0]), "--out", folder] + extra,
+                                     + ["--comp-factor", factor(key[0], e), "--out", folder] + extra,
                                      str(folder), e.result_file, estimate=e.estimate_s[model.preset]))
     return jobs
 

@@ -49,6 +49,10 @@ class Experiment:
         """The scenario's arguments beyond those every run takes (mix, preset, seed, data, F_max,comp, out)."""
         return []
 
+    def particle_scale(self, preset):
+        """The coarse-graining factor of this test's particles at ``preset`` (1: real sizes), as its presets say."""
+        return float(self.presets[presets.check(preset)]["scale"])
+
     def predict(self, observation, result):
         """(value in SI or None, note) of ``observation`` from its run's result (the JSON, a dict)."""
         raise NotImplementedError
