@@ -1,0 +1,71 @@
+# The steady-state extrusion tables of docs/resolution.md from the runs' extrusion.json files, by the definitions the
+# code uses now (extrudem.experiments.extrusion: the state over the run's last STATE_WINDOW, outflow over the mass the
+# piston sweeps at the column's density), whatever definitions the code had when a run was made: its stored column
+# density and extruded mass are enough. Groups are compared by Welch's t (scipy).
+#
+#   python3 bench/extrusion_state_table.py --group old 'bench/results/steady-extrusion-M1-quick-120mm/long-M1-D35-*.json' \
+#       --group real-size 'bench/results/steady-extrusion-M1-real-size-factor/*-D35-*.json'
+import argparse
+import glob
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+from scipy import stats
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "py"))
+from extrudem.experiments import extrusion  # noqa: E402  (pure at import)
+from extrudem.results import read_json  # noqa: E402
+
+
+def summary(result):
+    """The observables of one run (a dict from its extrusion.json)."""
+    t, force = np.array(result["time_s"]), np.array(result["piston_force_N"])
+    extruded, density = np.array(result["extruded_mass_kg"]), np.array(result["column_density_kg_m3"])
+    swept_per_density = math.pi * (extrusion.BARREL_DIAMETER / 2) ** 2 * extrusion.PISTON_SPEED
+    n = int(round(extrusion.STATE_WINDOW / extrusion.SAMPLE_PERIOD))  # samples in a window
+
+    def ratio(window):  # outflow over the swept mass in the samples of ``window``
+        return np.polyfit(t[window], extruded[window], 1)[0] / (density[window].mean() * swept_per_density)
+    rolling = [ratio(slice(k - n, k)) for k in range(n, len(t) + 1)]
+    first = next((k for k, x in enumerate(rolling) if x >= extrusion.STEADY_FLOW), None)
+    late = t >= t[-1] - extrusion.STATE_WINDOW - 1e-9
+    stroke = extrusion.PISTON_SPEED * t[-1] / result["fill_height_m"]
+    state = extrusion.extrusion_state(rolling[-1], float(np.polyfit(t[late], density[late], 1)[0] / density[late].mean()),
+                                      stroke)["state"]
+    return {"seed": result["seed"], "nozzle_mm": result["nozzle_mm"], "factor": result["comp_factor"],
+            "particles": result["particles"], "force_N": float(force[late].mean()), "force_sd_N": float(force[late].std(ddof=1)),
+            "force_at_2s_N": extrusion.value_at(t, force, 2.0), "outflow_over_swept": float(rolling[-1]),
+            "steady_from_s": None if first is None else float(t[first + n - 1]),
+            "density_end_over_start": float(density[-1] / density[0]),
+            "core_share": float(np.mean(result["nozzle_core_load_share"][-n:])), "state": state,
+            "wall_s": result["wall_time_s"]}
+
+
+parser = argparse.ArgumentParser(prog="extrusion_state_table.py")
+parser.add_argument("--group", nargs=2, action="append", metavar=("NAME", "GLOB"), required=True,
+                    help="a group of runs: its name and a glob of their extrusion.json files (repeatable)")
+args = parser.parse_args()
+groups = {name: [summary(read_json(f)) for f in sorted(glob.glob(pattern))] for name, pattern in args.group}
+for name, rows in groups.items():
+    if not rows:
+        sys.exit(f"--group {name}: no file matches")
+    print(f"## {name}")
+    print("| nozzle, packing | factor | particles | force, last second [N] | force at 2 s [N] | outflow / swept, last second "
+          "| outflow >= 0.9 from [s] | density end / start | nozzle force on touching cores | state | wall s |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    for r in rows:
+        steady = "never" if r["steady_from_s"] is None else f"{r['steady_from_s']:.1f}"
+        print(f"| {r['nozzle_mm']} mm, {r['seed']} | {r['factor']:.2f} | {r['particles']} | {r['force_N']:.1f} ± "
+              f"{r['force_sd_N']:.1f} | {r['force_at_2s_N']:.1f} | {r['outflow_over_swept']:.2f} | {steady} | "
+              f"{r['density_end_over_start']:.2f} | {r['core_share']:.2f} | {r['state']} | {r['wall_s']:.0f} |")
+names = list(groups)
+for key in ("force_N", "outflow_over_swept", "density_end_over_start"):
+    for nozzle in sorted({r["nozzle_mm"] for rows in groups.values() for r in rows}):
+        values = {g: [r[key] for r in groups[g] if r["nozzle_mm"] == nozzle] for g in names}
+        line = "; ".join(f"{g} {np.mean(v):.3g} ± {np.std(v, ddof=1) if len(v) > 1 else float('nan'):.2g} ({len(v)})"
+                         for g, v in values.items() if v)
+        if len(names) == 2 and all(len(values[g]) >= 2 for g in names):
+            line += f"; Welch t {stats.ttest_ind(values[names[1]], values[names[0]], equal_var=False).statistic:+.2f}"
+        print(f"{nozzle} mm {key}: {line}")
