@@ -134,6 +134,24 @@ def test_the_command_refuses_a_stroke_beyond_the_barrel_before_it_runs(tmp_path)
     assert not out.exists()
 
 
+def test_the_command_refuses_a_calibration_scale_out_of_range_before_it_runs(tmp_path):
+    import subprocess
+
+    from extrudem import runtime
+    out = tmp_path / "run"
+    proc = subprocess.run([str(runtime.ROOT / "bin" / "extrudem"), "extrude", "--preset", "test", "--comp-factor", "16.5",
+                           "--calibrated-at", "0", "--out", str(out)], capture_output=True, text=True, timeout=120)
+    assert proc.returncode != 0 and r"--calibrated-at=0: must be in (0, 10]" in proc.stderr, proc.stderr[-2000:]
+    assert not out.exists()
+    # a `test` cone's factor (s = 4) is carried to the real-size particles, 4^0.46 = 1.892 times, before the
+    # stroke's check refuses this run
+    proc = subprocess.run([str(runtime.ROOT / "bin" / "extrudem"), "extrude", "--preset", "test", "--comp-factor", "10",
+                           "--calibrated-at", "4", "--duration", "3", "--out", str(out)], capture_output=True, text=True,
+                          timeout=120)
+    assert "carried to the extrusion's particles: 18.92" in proc.stdout and proc.returncode != 0, proc.stdout + proc.stderr
+    assert not out.exists()
+
+
 def test_the_column_s_state_by_mass_conservation():
     """Analytic cases of column_state: a column at a constant density whose outflow is what the piston sweeps is
     steady (ratio 1, no compaction); one with no outflow compacts at A v / V (a jam, or the soft shells' transient)."""

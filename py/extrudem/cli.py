@@ -68,7 +68,15 @@ def cmd_slump(args):
 def cmd_extrude(args):
     from .experiments import extrusion
     from .scene import check_comp_factor
+    from .calibration import factor_at_scale
+    from .validate import require
     check_comp_factor(args.comp_factor, "--comp-factor")
+    require("--calibrated-at", args.calibrated_at, 0 < args.calibrated_at <= 10, "in (0, 10] (a coarse-graining factor)")
+    # the extrusion's particles are real-size at every preset: a factor from a coarse-grained cone is carried to them
+    factor = factor_at_scale(args.comp_factor, args.calibrated_at, extrusion.EXPERIMENT.particle_scale(args.preset))
+    if factor != args.comp_factor:
+        print(f"extrude: --comp-factor {args.comp_factor:g} calibrated at s = {args.calibrated_at:g}, carried to the "
+              f"extrusion's particles: {factor:.4g} (k (s_cal / s)^0.46)", flush=True)
     # refused before anything runs
     extrusion.settings_for(args.preset, args.piston_speed, args.conveyor_speed, args.barrel_height, args.duration)
     runtime.run_setup(quiet=True)
@@ -76,7 +84,7 @@ def cmd_extrude(args):
     argv = runtime.yade_command("-n", "-x", script, "--mix", args.mix, "--nozzle", args.nozzle, "--preset", args.preset,
                                 "--seed", args.seed, "--out", args.out, "--vtk", int(args.vtk),
                                 "--piston-speed", args.piston_speed, "--conveyor-speed", args.conveyor_speed,
-                                "--comp-factor", repr(float(args.comp_factor)), "--barrel-height", args.barrel_height,
+                                "--comp-factor", repr(float(factor)), "--barrel-height", args.barrel_height,
                                 "--duration", args.duration)
     _exec(argv, runtime.yade_environment())
 
@@ -296,6 +304,10 @@ def build_parser():
     s.add_argument("--comp-factor", type=float, default=1.0,
                    help="F_max,comp as a multiple of the von Mises starting value, in (0, 1000] (default: %(default)s; "
                         "`extrudem slump` and scenarios/calibrate.py write the calibrated one)")
+    s.add_argument("--calibrated-at", type=float, default=1.0,
+                   help="the coarse-graining factor s of the cone --comp-factor was calibrated on, in (0, 10] (its "
+                        "calibration.json's `scale`: 4 at test, 3 at quick); the factor is carried to the extrusion's "
+                        "real-size particles as k s^0.46 (default: %(default)s, a factor for real sizes)")
     s.add_argument("--barrel-height", type=float, default=0.0,
                    help="[m] the column instead of the preset's, up to the paper's 0.3 (default: the preset's)")
     s.add_argument("--duration", type=float, default=0.0,
