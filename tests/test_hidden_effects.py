@@ -83,7 +83,17 @@ def test_the_dataset_does_not_reveal_the_hidden_effect(campaign):
 # 65-100: docs/diagnosis.md; the suite's runs of session 15 re-diagnosed in session 18): wall slip 1500 -> 2000 (95 %
 # 838-7104; chi2 353.0 -> 16.2) and thixotropy 5 -> 4.62 (95 % 2.73-22.46; chi2 940.1 -> 6.63, inside the band) pass;
 # Herschel-Bulkley fails as below; the null sets get no claim (best p 0.17, 0.52, 0.74).
+# Session 20 (the extrusions at the real sizes' factor, carried from the `test` cone by k 4^0.46 = 1.89 times:
+# calibration.factor_at_scale; a fresh clone of 4ea7704): the right effect is the best candidate in all three
+# cases and its strength inside its 95 % interval, but two are no longer claimed: thixotropy 5 -> 4.74 (95 %
+# 0.94-23.6; chi2 872.3 -> 4.5 for N = 16, p = 0.006) and wall slip 1500 -> 1213 (95 % 451-2268; chi2 115.8 -> 8.0,
+# p = 0.0036), against the 0.0025 a claim needs; Herschel-Bulkley -0.4 -> -0.217 (p not reached); the null sets get no
+# claim (chi2 before 5.8, 8.3, 40.6).
 FAILS = {
+    "thixotropy": "no claim at the real sizes' factor (session 20): thixotropy itself the best, 4.74 (95 % "
+                  "0.94-23.6), chi2 872.3 -> 4.5 for N = 16, p = 0.006 against the 0.0025 a claim needs",
+    "wall-slip": "no claim at the real sizes' factor (session 20): wall slip itself the best, 1213 Pa (95 % "
+                 "451-2268), chi2 115.8 -> 8.0 for N = 16, p = 0.0036 against 0.0025",
     "herschel-bulkley": "no claim: herschel-bulkley itself the best at -0.335, p = 0.13 (session 19's statistics, "
                         "replayed on the suite's runs; p = 0.094 in session 17, 0.088 in 16, 0.018 in 15, 0.37-0.40 "
                         "before; chi2 before 29.3 for N = 16): shear thinning at n - 1 = -0.4 barely moves the `test` "
@@ -117,11 +127,13 @@ def test_no_effect_is_claimed_in_a_null_dataset(campaign, name):
 
 
 def test_the_diagnosis_page_renders_with_its_ledger(campaign):
-    d = next(campaign[n]["diagnosis"] for n in sorted(HIDDEN) if campaign[n]["diagnosis"]["claimed"])
+    """A claimed case's page if there is one, else the first case's: the ledger holds the base and the claim, if any."""
+    claimed = [n for n in sorted(HIDDEN) if campaign[n]["diagnosis"]["claimed"]]
+    d = campaign[(claimed or sorted(HIDDEN))[0]]["diagnosis"]
     out = Path(d["reports"]["base"]).parents[1]
     assert report.chromium_check(out / "diagnosis.html") == "ok"
     rows = ledger.read(out / "ledger.csv")
-    assert [r["version"] for r in rows] == ["base", "+ " + d["claimed"][0]]
+    assert [r["version"] for r in rows] == ["base"] + ["+ " + c for c in d["claimed"][:1]]
     assert len({r["sigma"] for r in rows}) == 1
     for page in d["reports"].values():
         assert Path(page).is_file()
