@@ -7,7 +7,6 @@
 #       --group real-size 'bench/results/steady-extrusion-M1-real-size-factor/*-D35-*.json'
 import argparse
 import glob
-import math
 import sys
 from pathlib import Path
 
@@ -23,21 +22,20 @@ def summary(result):
     """The observables of one run (a dict from its extrusion.json)."""
     t, force = np.array(result["time_s"]), np.array(result["piston_force_N"])
     extruded, density = np.array(result["extruded_mass_kg"]), np.array(result["column_density_kg_m3"])
-    swept_per_density = math.pi * (extrusion.BARREL_DIAMETER / 2) ** 2 * extrusion.PISTON_SPEED
-    n = int(round(extrusion.STATE_WINDOW / extrusion.SAMPLE_PERIOD))  # samples in a window
-
-    def ratio(window):  # outflow over the swept mass in the samples of ``window``
-        return np.polyfit(t[window], extruded[window], 1)[0] / (density[window].mean() * swept_per_density)
-    rolling = [ratio(slice(k - n, k)) for k in range(n, len(t) + 1)]
-    first = next((k for k, x in enumerate(rolling) if x >= extrusion.STEADY_FLOW), None)
+    # the state's window ending at every sample once a whole window lies behind it, as the run reads its last one
+    full = [k for k in range(2, len(t) + 1) if t[k - 1] - t[0] >= extrusion.STATE_WINDOW - 1e-9]
+    windows = [(t[k - 1], *extrusion.flow_over_window(t[:k], extruded[:k], density[:k], extrusion.PISTON_SPEED))
+               for k in full]
+    first = next((when for when, outflow, _ in windows if outflow >= extrusion.STEADY_FLOW), None)
+    _, outflow, rate = windows[-1]
     late = t >= t[-1] - extrusion.STATE_WINDOW - 1e-9
     stroke = extrusion.PISTON_SPEED * t[-1] / result["fill_height_m"]
-    state = extrusion.extrusion_state(rolling[-1], float(np.polyfit(t[late], density[late], 1)[0] / density[late].mean()),
-                                      stroke)["state"]
+    state = extrusion.extrusion_state(outflow, rate, stroke)["state"]
+    n = int(late.sum())
     return {"seed": result["seed"], "nozzle_mm": result["nozzle_mm"], "factor": result["comp_factor"],
             "particles": result["particles"], "force_N": float(force[late].mean()), "force_sd_N": float(force[late].std(ddof=1)),
-            "force_at_2s_N": extrusion.value_at(t, force, 2.0), "outflow_over_swept": float(rolling[-1]),
-            "steady_from_s": None if first is None else float(t[first + n - 1]),
+            "force_at_2s_N": extrusion.value_at(t, force, 2.0), "outflow_over_swept": outflow,
+            "steady_from_s": None if first is None else float(first),
             "density_end_over_start": float(density[-1] / density[0]),
             "core_share": float(np.mean(result["nozzle_core_load_share"][-n:])), "state": state,
             "wall_s": result["wall_time_s"]}

@@ -87,12 +87,17 @@ def calibrate(mix, simulate, band=0.010, top=10, height=0.3, r_bottom=0.1, r_top
 FACTOR_SCALE_EXPONENT = 0.46
 
 
+def check_scale(name, value):
+    """ParameterError naming ``name`` unless ``value`` is a coarse-graining factor, in (0, 10]."""
+    return require(name, value, 0 < value <= 10, "in (0, 10] (a coarse-graining factor)")
+
+
 def factor_at_scale(factor, calibrated_at, particles_at, exponent=FACTOR_SCALE_EXPONENT):
     """The calibrated factor for particles coarse-grained by ``particles_at`` (1: real sizes), from a calibration
     made at ``calibrated_at``: k (s_cal / s_run)^exponent. The paper calibrates and extrudes at the same (real) sizes;
     a `quick` campaign calibrates at s = 3 and extrudes real-size particles, whose shells the real sizes' factor
     holds together."""
-    require("calibrated_at", calibrated_at, 0 < calibrated_at <= 10, "in (0, 10] (a coarse-graining factor)")
-    require("particles_at", particles_at, 0 < particles_at <= 10, "in (0, 10] (a coarse-graining factor)")
+    check_scale("calibrated_at", calibrated_at)
+    check_scale("particles_at", particles_at)
     require("factor", factor, factor > 0, "> 0 (a calibrated F_max,comp factor)")
     return float(factor) * (calibrated_at / particles_at) ** exponent

@@ -68,15 +68,14 @@ def cmd_slump(args):
 def cmd_extrude(args):
     from .experiments import extrusion
     from .scene import check_comp_factor
-    from .calibration import factor_at_scale
-    from .validate import require
+    from .calibration import FACTOR_SCALE_EXPONENT, check_scale, factor_at_scale
     check_comp_factor(args.comp_factor, "--comp-factor")
-    require("--calibrated-at", args.calibrated_at, 0 < args.calibrated_at <= 10, "in (0, 10] (a coarse-graining factor)")
+    check_scale("--calibrated-at", args.calibrated_at)
     # the extrusion's particles are real-size at every preset: a factor from a coarse-grained cone is carried to them
     factor = factor_at_scale(args.comp_factor, args.calibrated_at, extrusion.EXPERIMENT.particle_scale(args.preset))
     if factor != args.comp_factor:
         print(f"extrude: --comp-factor {args.comp_factor:g} calibrated at s = {args.calibrated_at:g}, carried to the "
-              f"extrusion's particles: {factor:.4g} (k (s_cal / s)^0.46)", flush=True)
+              f"extrusion's particles: {factor:.4g} (k (s_cal / s)^{FACTOR_SCALE_EXPONENT:g})", flush=True)
     # refused before anything runs
     extrusion.settings_for(args.preset, args.piston_speed, args.conveyor_speed, args.barrel_height, args.duration)
     runtime.run_setup(quiet=True)

@@ -221,14 +221,21 @@ def column_state(t, extruded, piston_z, mass, outlet_diameter, piston_speed, win
     before it flows, docs/comparison.md), so a short run ends inside that transient."""
     t, extruded, piston_z = map(np.asarray, (t, extruded, piston_z))
     density = (mass - extruded) / column_volume(piston_z, outlet_diameter)
+    outflow, rate = flow_over_window(t, extruded, density, piston_speed, window)
+    return {"column_density_kg_m3": density.tolist(), "outflow_over_swept": outflow, "compaction_rate_per_s": rate}
+
+
+def flow_over_window(t, extruded, density, piston_speed, window=STATE_WINDOW):
+    """(the outflow over the mass the piston sweeps at the column's density, the column's relative compaction rate
+    [1/s]) over the series' last ``window`` [s]; (None, None) with fewer than 2 samples there."""
+    t, extruded, density = map(np.asarray, (t, extruded, density))
     late = t >= t[-1] - window - 1e-9
     if late.sum() < 2:
-        return {"column_density_kg_m3": density.tolist(), "outflow_over_swept": None, "compaction_rate_per_s": None}
+        return None, None
     outflow = np.polyfit(t[late], extruded[late], 1)[0]
     swept = np.mean(density[late]) * math.pi * (BARREL_DIAMETER / 2) ** 2 * piston_speed
     rate = np.polyfit(t[late], density[late], 1)[0] / np.mean(density[late])
-    return {"column_density_kg_m3": density.tolist(), "outflow_over_swept": float(outflow / swept),
-            "compaction_rate_per_s": float(rate)}
+    return float(outflow / swept), float(rate)
 
 
 def force_rate(t, force, window=STATE_WINDOW):
