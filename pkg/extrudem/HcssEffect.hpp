@@ -64,11 +64,15 @@ public:
 	virtual void adjustStrength(const HcssKinematics&, const HcssPhys&, HcssStrength&, Real* /*state*/) const { }
 	//! After the forces: add forces or torques (e.g. rolling resistance).
 	virtual void addForces(const HcssKinematics&, const HcssPhys&, HcssForces&, Real* /*state*/) const { }
+	//! After the interaction loop, once per step (engine HcssEffectsEndStep): change bodies, e.g. move paste
+	//! between particles. The only hook that may change a body's shape or mass: nothing else runs meanwhile.
+	virtual void endStep(Scene*) const { }
 	// clang-format off
 	YADE_CLASS_BASE_DOC_ATTRS(HcssEffect, Serializable,
 		"Base class of an optional effect of :yref:`Law2_ScGeom_HcssPhys_HardCoreSoftShell` (list ``effects``). "
 		"The law computes the contact kinematics once, then calls each effect's ``adjustStrength`` (before the "
-		"shell, core, bridge and tangential forces) and ``addForces`` (after them). An effect may keep "
+		"shell, core, bridge and tangential forces) and ``addForces`` (after them); :yref:`HcssEffectsEndStep` calls its "
+		"``endStep`` once per step after the interaction loop, where it may change the bodies. An effect may keep "
 		"``stateSize()`` numbers per contact in :yref:`HcssPhys.effectState` and sees whether the other body "
 		"is a wall. A subclass validates its own parameters.",
 		((bool, enabled, true, , "Switch the effect off without removing it."))

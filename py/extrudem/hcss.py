@@ -197,5 +197,6 @@ def engines(effects=(), damping=0.0, gravity=(0, 0, -9.81), walls=None, avoid_gr
             [yade.Ip2_HcssMat_HcssMat_HcssPhys(), wall_ip2],
             [law],
         ),
+        yade.HcssEffectsEndStep(),  # effects that change bodies (the drainage) do it here, between loop and Newton
         yade.NewtonIntegrator(damping=damping, gravity=gravity),
     ], law

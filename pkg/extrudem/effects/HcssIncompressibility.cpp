@@ -1,11 +1,15 @@
 // extrudem effect: the concrete's incompressibility, a pressure each particle's contacts share (one file: class,
-// registration, code). Many-body: a particle's pressure sums the volume it lost over all its contacts.
+// registration, code). Many-body: a particle's pressure sums the volume it lost over all its contacts; with a
+// permeability, the paste flows from particle to particle down the pressure's gradient (endStep).
 #include <core/Scene.hpp>
+#include <pkg/common/InsertionSortCollider.hpp>
+#include <pkg/dem/ScGeom.hpp>
 #include <lib/high-precision/Constants.hpp>
 #include <pkg/common/Sphere.hpp>
 #include <pkg/extrudem/HcssEffect.hpp>
 #include <pkg/extrudem/HcssMat.hpp>
 #include <atomic>
+#include <set>
 #include <mutex>
 #ifdef YADE_OPENMP
 #include <omp.h>
@@ -24,6 +28,11 @@ class HcssIncompressibility : public HcssEffect {
 	mutable std::atomic<long>              stepReady { -1 };
 	void                                   beginStep(Scene* scene) const;
 	void                                   prepareBody(Scene* scene, size_t id) const;
+	// drainage (endStep): per body, the radius its bound was computed with and the step of that bound
+	mutable std::vector<Real>              radiusAtBound;
+	mutable std::vector<int>               boundIter;
+	void                                   prepareDrainage(Scene* scene) const;
+	void                                   drainTo(Scene* scene, const std::vector<Real>& gain, const std::vector<Real>& massIn, const std::vector<Vector3r>& momentumIn, const std::vector<Real>& massOut) const;
 	static int thread()
 	{
 #ifdef YADE_OPENMP
@@ -43,6 +52,12 @@ class HcssIncompressibility : public HcssEffect {
 
 public:
 	void addForces(const HcssKinematics& k, const HcssPhys& phys, HcssForces& f, Real* state) const override;
+	void endStep(Scene* scene) const override;
+	//! Tangent modulus dp/dstrain [Pa] at volumetric strain [-], capped at ``cap`` [Pa] (0 below zero strain).
+	Real tangentAt(Real strain, Real cap) const;
+	//! Darcy flux [m3/s] between two particles: face [m2], pressure difference [Pa], centre distance [m], grain
+	//! fraction [-], grain diameter [m], paste's yield stress [Pa] and plastic viscosity [Pa s].
+	Real darcyFlux(Real face, Real dp, Real distance, Real grains, Real diameter, Real yield, Real viscosity) const;
 	void postLoad(HcssIncompressibility&);
 	//! Pressure [Pa] at volumetric strain [-] (> 0 compressed), the tangent modulus capped at ``cap`` [Pa].
 	Real pressureAt(Real strain, Real cap) const;
@@ -76,6 +91,32 @@ public:
 		"(a wall by :math:`p\\,\\pi a^2`), *a* the radius of its contact face. The pressure is the pore pressure "
 		"of the paste, so it adds no friction (the effective-stress principle): the law's Coulomb terms see the "
 		"shells' and cores' force only.\n\n"
+		"**Drainage** (``permeabilityFactor`` > 0; off by default). The pressure is the paste's pore pressure, and "
+		"the paste can flow through the grains down its gradient while they stand (liquid-phase migration, the "
+		"self-filtration of a mix squeezed through a narrow outlet). Between two particles whose shells overlap, "
+		"the paste flows from the higher pressure to the lower at Darcy's rate for a Bingham paste beyond its "
+		"yield gradient, :math:`Q=\\frac{\\kappa}{\\mu_p}\\pi a^2\\,\\max(0,|p_1-p_2|/\\ell-G_y)` [m³/s], *a* the "
+		"contact face's radius and :math:`\\ell` the centres' distance. The permeability is Kozeny–Carman's, "
+		":math:`\\kappa=f\\,d^2(1-\\phi)^3/(180\\phi^2)` [m²] (*f* = ``permeabilityFactor``), with *d* the contact's "
+		"core diameter :math:`2R^*` and :math:`\\phi` the grain fraction, the mean over the two particles of "
+		":math:`\\frac43\\pi R^3/V_i` (each particle's own core in the concrete it holds, kept within [0.001, "
+		"0.95]); the yield gradient is :math:`G_y=\\tau_0/r_h` with the hydraulic radius :math:`r_h=(1-\\phi)d/(6\\phi)` "
+		"(a Bingham fluid flows in a capillary of radius :math:`2r_h` beyond :math:`2\\tau_0/(2r_h)`), "
+		":math:`\\tau_0` and :math:`\\mu_p` the contact's. A step moves :math:`Q\\Delta t` but never more than "
+		"half of the volume that would bring the two pressures to the yield gradient's difference, divided by the "
+		"larger number of draining contacts of the two (the explicit exchange stays stable at any permeability), "
+		"and a particle keeps ``residualShell`` of the shell it had when the drainage started. The paste moves as "
+		"volume of the YADE sphere (the core stays): the giver's radius shrinks, the receiver's grows, the mass "
+		"moves at the giver's density and brings its momentum (so mass and momentum are conserved; the spin is "
+		"kept, the inertia follows :math:`\\frac25mr^2`). Every particle gets its own copy of its material at the "
+		"drainage's first step, whose ``shellThickness`` follows the radius, and each contact's shell thickness, "
+		":math:`h_c` and shell slope follow it; the bridge's distances (Eqs. 3–4) keep their values from the "
+		"contact's creation. When a radius has grown by a tenth of the collider's ``verletDist`` since its bound was "
+		"made, the collider is asked to run (``Scene.doSort``). Only particle–particle contacts pass paste: walls "
+		"hold it. Departure from the paper (whose particles carry their paste for ever); Kozeny–Carman and the "
+		"yield gradient as in the filtration of fresh concrete and mortars (Perrot, Rangeard, Mélinge, Estellé & Lanos, "
+		"*Extrusion criterion for firm cement-based materials*, Appl. Rheol. 19 (2009) 53042: the liquid phase "
+		"migrating through the granular skeleton under the extrusion pressure).\n\n"
 		"Departure from the paper: its law has no volume constraint. References: Boyle's law for the entrapped "
 		"air of fresh concrete, as ASTM C231's pressure method reads the air content; a particle's force "
 		"depending on the volume it loses to all its contacts, as in the multi-contact DEM of compressible "
@@ -83,11 +124,18 @@ public:
 		((Real, bulkModulus, 101325.0 / 0.03, Attr::triggerPostLoad, "Small-strain bulk modulus :math:`K_0=p_0/\\phi` [Pa] of the concrete, in [0, 1e8]; the default is 3 % of entrapped air (ACI 211.1, non-air-entrained concrete at its smallest tabulated aggregate, 9.5 mm). 0: no effect."))
 		((Real, atmosphericPressure, 101325.0, Attr::triggerPostLoad, "Pressure :math:`p_0` [Pa] of the air in the prepared concrete, > 0."))
 		((std::vector<Real>, referenceLoss, , Attr::readonly, "Per body id: the caps' volume :math:`L_i^0` [m³] the body had lost when the effect started, -1 before its first measured step and for walls (kept in saved scenes, so a resumed run keeps its reference)."))
-		((std::vector<Real>, pressure, , Attr::readonly, "Per body id: the pressure :math:`p_i` [Pa] of the last step (0 for walls). A loaded scene applies the saved pressures in its first step, then its own.")),
+		((std::vector<Real>, pressure, , Attr::readonly, "Per body id: the pressure :math:`p_i` [Pa] of the last step (0 for walls). A loaded scene applies the saved pressures in its first step, then its own."))
+		((Real, permeabilityFactor, 0, Attr::triggerPostLoad, "Drainage: the factor *f* [-] on Kozeny–Carman's permeability, in [0, 100]; 0 (default): the paste stays in its particle."))
+		((Real, residualShell, 0.1, Attr::triggerPostLoad, "Drainage: the fraction [-] of its shell a particle keeps, in [0, 1) (a shell drained away entirely would leave the law no film)."))
+		((std::vector<Real>, coreRadii, , Attr::readonly, "Drainage: per body id, the core radius R [m] (the sphere's radius less the shell) when the drainage started; -1 for walls."))
+		((std::vector<Real>, startShells, , Attr::readonly, "Drainage: per body id, the shell thickness [m] when the drainage started; -1 for walls."))
+		((Real, drainedVolume, 0, Attr::readonly, "Drainage: the paste volume [m³] moved from particle to particle so far (every transfer counted once).")),
 		/* ctor: the strength and its physical range, as data */
 		strength = "bulkModulus"; strengthRange = Vector2r(0, 1e8);
 		,
 		.def("pressureAt", &HcssIncompressibility::pressureAt, (boost::python::arg("strain"), boost::python::arg("cap")), "Pressure [Pa] at volumetric strain [-] with the tangent modulus capped at ``cap`` [Pa].")
+		.def("tangentAt", &HcssIncompressibility::tangentAt, (boost::python::arg("strain"), boost::python::arg("cap")), "Tangent modulus [Pa] at volumetric strain [-] with the cap ``cap`` [Pa].")
+		.def("darcyFlux", &HcssIncompressibility::darcyFlux, (boost::python::arg("face"), boost::python::arg("dp"), boost::python::arg("distance"), boost::python::arg("grains"), boost::python::arg("diameter"), boost::python::arg("yield_"), boost::python::arg("viscosity")), "Drainage flux [m³/s] between two particles (see the class doc): contact face [m²], pressure difference [Pa], centre distance [m], grain fraction [-], grain diameter [m], yield stress [Pa], plastic viscosity [Pa s].")
 	);
 	// clang-format on
 };
@@ -99,6 +147,8 @@ void HcssIncompressibility::postLoad(HcssIncompressibility&)
 {
 	hcssRequireStrength(*this, bulkModulus, "HcssIncompressibility", "[Pa]");
 	hcssRequire(atmosphericPressure > 0, "HcssIncompressibility", "atmosphericPressure", atmosphericPressure, "> 0 [Pa]");
+	hcssRequire(permeabilityFactor >= 0 && permeabilityFactor <= 100, "HcssIncompressibility", "permeabilityFactor", permeabilityFactor, "in [0, 100]");
+	hcssRequire(residualShell >= 0 && residualShell < 1, "HcssIncompressibility", "residualShell", residualShell, "in [0, 1)");
 }
 
 Real HcssIncompressibility::pressureAt(Real strain, Real cap) const
@@ -207,6 +257,174 @@ void HcssIncompressibility::addForces(const HcssKinematics& k, const HcssPhys&, 
 		return; // bodies the effect has not seen yet (appended in this step)
 	}
 	f.normal += p * Mathr::PI * math::max(face2, Real(0));
+}
+
+Real HcssIncompressibility::tangentAt(Real strain, Real cap) const
+{
+	hcssRequire(cap > 0, "HcssIncompressibility", "tangentAt(cap)", cap, "> 0 [Pa]");
+	if (bulkModulus <= 0 || strain < 0) return 0;
+	const Real p0 = atmosphericPressure, air = p0 / bulkModulus;
+	const Real capped = math::max(Real(0), air - math::sqrt(p0 * air / cap));
+	return strain <= capped ? p0 * air / ((air - strain) * (air - strain)) : cap;
+}
+
+Real HcssIncompressibility::darcyFlux(Real face, Real dp, Real distance, Real grains, Real diameter, Real yield, Real viscosity) const
+{
+	hcssRequire(distance > 0, "HcssIncompressibility", "darcyFlux(distance)", distance, "> 0 [m]");
+	hcssRequire(grains > 0 && grains < 1, "HcssIncompressibility", "darcyFlux(grains)", grains, "in (0, 1)");
+	hcssRequire(diameter > 0, "HcssIncompressibility", "darcyFlux(diameter)", diameter, "> 0 [m]");
+	hcssRequire(viscosity > 0, "HcssIncompressibility", "darcyFlux(viscosity)", viscosity, "> 0 [Pa s]");
+	const Real open = 1 - grains;
+	const Real kappa = permeabilityFactor * diameter * diameter * open * open * open / (180 * grains * grains);
+	const Real yieldGradient = 6 * grains * math::max(yield, Real(0)) / (open * diameter); // tau0 / r_h
+	const Real excess = math::abs(dp) / distance - yieldGradient;
+	return excess > 0 ? kappa / viscosity * math::max(face, Real(0)) * excess : 0;
+}
+
+void HcssIncompressibility::prepareDrainage(Scene* scene) const
+{
+	auto&        self = const_cast<HcssIncompressibility&>(*this);
+	const size_t n    = radius.size();
+	if (self.coreRadii.size() != n) { self.coreRadii.resize(n, -1); self.startShells.resize(n, -1); }
+	for (size_t i = 0; i < n; i++) {
+		if (radius[i] <= 0 || self.coreRadii[i] >= 0) continue; // a wall, or prepared already (a loaded scene)
+		const auto& b = Body::byId(i, scene);
+		// every particle its own material, so that its shell thickness can follow its radius
+		auto own    = shared_ptr<HcssMat>(new HcssMat(*static_cast<const HcssMat*>(b->material.get())));
+		own->id     = -1;
+		b->material = own;
+		self.coreRadii[i]   = radius[i] - own->shellThickness;
+		self.startShells[i] = own->shellThickness;
+	}
+	radiusAtBound.assign(n, 0);
+	boundIter.assign(n, -1);
+}
+
+void HcssIncompressibility::endStep(Scene* scene) const
+{
+	if (bulkModulus <= 0 || permeabilityFactor <= 0) return;
+	if (stepReady.load(std::memory_order_acquire) != scene->iter) return; // the law met no contact in this step
+	const size_t n = radius.size();
+	if (pressure.size() != n || scene->bodies->size() != n) return; // bodies came: the next step prepares them
+	if (coreRadii.size() != n || radiusAtBound.size() != n) prepareDrainage(scene);
+	const Real dt = scene->dt;
+	auto sphereVolume = [](Real r) { return 4.0 / 3.0 * Mathr::PI * r * r * r; };
+	auto grainFraction = [&](size_t i) {
+		return math::min(math::max(sphereVolume(coreRadii[i]) / volume[i], Real(1e-3)), Real(0.95));
+	};
+	std::vector<Real> lost(n, 0); // the caps' volume of this step, as the next step's beginStep will sum it
+	for (const auto& caps : capsBy)
+		for (size_t i = 0; i < n && i < caps.size(); i++)
+			lost[i] += caps[i];
+	for (size_t i = 0; i < n; i++) {
+		Real deepest = 0;
+		for (const auto& caps : wallCapBy)
+			if (i < caps.size()) deepest = math::max(deepest, caps[i]);
+		lost[i] += deepest;
+	}
+	auto strainStiffness = [&](size_t i) { // dp/dV [Pa/m3] of particle i
+		return tangentAt((lost[i] - referenceLoss[i]) / volume[i], modulusCap[i]) / volume[i];
+	};
+	struct Transfer {
+		Body::id_t from, to;
+		Real       volume, ceiling;
+	};
+	std::vector<Transfer> transfers;
+	std::vector<int>      draining(n, 0);
+	for (const auto& I : *scene->interactions) {
+		if (!I->isReal()) continue;
+		const Body::id_t id1 = I->getId1(), id2 = I->getId2();
+		if (id1 < 0 || id2 < 0 || size_t(id1) >= n || size_t(id2) >= n || volume[id1] <= 0 || volume[id2] <= 0) continue;
+		const auto* geom = dynamic_cast<const ScGeom*>(I->geom.get());
+		const auto* phys = dynamic_cast<const HcssPhys*>(I->phys.get());
+		if (!geom || !phys || phys->wallContact || geom->penetrationDepth <= 0) continue;
+		const Real r1 = radius[id1], r2 = radius[id2], h = geom->penetrationDepth;
+		const Real d  = math::max(r1 + r2 - h, Real(1e-3) * (r1 + r2));
+		const Real x1 = math::min(math::max((d * d + r1 * r1 - r2 * r2) / (2 * d), -r1), r1);
+		const Real face = Mathr::PI * math::max(r1 * r1 - x1 * x1, Real(0));
+		const Real dp = pressure[id1] - pressure[id2];
+		const Real phi = 0.5 * (grainFraction(id1) + grainFraction(id2)), diameter = 2 * phys->coreRadius;
+		const Real q = darcyFlux(face, dp, d, phi, diameter, phys->dynamicYieldStress, phys->plasticViscosity);
+		if (q <= 0) continue;
+		const Real yieldDrop = 6 * phi * phys->dynamicYieldStress / ((1 - phi) * diameter) * d;
+		const Real stiffness = strainStiffness(id1) + strainStiffness(id2);
+		const Real ceiling = stiffness > 0 ? (math::abs(dp) - yieldDrop) / stiffness : q * dt;
+		transfers.push_back(dp > 0 ? Transfer { id1, id2, q * dt, ceiling } : Transfer { id2, id1, q * dt, ceiling });
+		draining[id1]++;
+		draining[id2]++;
+	}
+	if (transfers.empty()) return;
+	std::vector<Real> outflow(n, 0);
+	for (auto& t : transfers) {
+		t.volume = math::min(t.volume, Real(0.5) * t.ceiling / math::max(draining[t.from], draining[t.to]));
+		outflow[t.from] += t.volume;
+	}
+	std::vector<Real>     gain(n, 0), massIn(n, 0), massOut(n, 0);
+	std::vector<Vector3r> momentumIn(n, Vector3r::Zero());
+	auto& self = const_cast<HcssIncompressibility&>(*this);
+	for (const auto& t : transfers) {
+		const size_t i = t.from;
+		const Real   floor = sphereVolume(coreRadii[i] + residualShell * startShells[i]);
+		const Real   available = math::max(sphereVolume(radius[i]) - floor, Real(0));
+		const Real   v = outflow[i] > available ? t.volume * available / outflow[i] : t.volume;
+		if (v <= 0) continue;
+		const State& giver = *Body::byId(t.from, scene)->state;
+		const Real   dm    = giver.mass * v / sphereVolume(radius[i]);
+		gain[t.from] -= v;
+		gain[t.to] += v;
+		massOut[t.from] += dm;
+		massIn[t.to] += dm;
+		momentumIn[t.to] += dm * giver.vel;
+		self.drainedVolume += v;
+	}
+	drainTo(scene, gain, massIn, momentumIn, massOut);
+}
+
+void HcssIncompressibility::drainTo(
+        Scene* scene, const std::vector<Real>& gain, const std::vector<Real>& massIn, const std::vector<Vector3r>& momentumIn, const std::vector<Real>& massOut) const
+{
+	const size_t      n = radius.size();
+	std::vector<bool> changed(n, false);
+	Real              verlet = 0;
+	for (const auto& e : scene->engines)
+		if (const auto* collider = dynamic_cast<const InsertionSortCollider*>(e.get())) verlet = math::max(collider->verletDist, Real(0));
+	for (size_t i = 0; i < n; i++) {
+		if (gain[i] == 0) continue;
+		const auto& b      = Body::byId(i, scene);
+		auto&       sphere = *static_cast<Sphere*>(b->shape.get());
+		auto&       mat    = *static_cast<HcssMat*>(b->material.get());
+		State&      st     = *b->state;
+		if (b->bound && b->bound->lastUpdateIter != boundIter[i]) { // its bound was made this step, at this radius
+			boundIter[i]     = b->bound->lastUpdateIter;
+			radiusAtBound[i] = sphere.radius;
+		}
+		const Real r   = math::cbrt(math::max(sphere.radius * sphere.radius * sphere.radius + 3 * gain[i] / (4 * Mathr::PI), Real(0)));
+		const Real m   = st.mass + massIn[i] - massOut[i];
+		st.vel         = ((st.mass - massOut[i]) * st.vel + momentumIn[i]) / m;
+		st.mass        = m;
+		st.inertia     = Vector3r::Constant(0.4 * m * r * r);
+		sphere.radius  = r;
+		mat.shellThickness = r - coreRadii[i];
+		changed[i]     = true;
+		if (verlet > 0 && r - radiusAtBound[i] > Real(0.1) * verlet) scene->doSort = true;
+	}
+	for (const auto& I : *scene->interactions) { // the contacts' shell thickness follows the radii
+		if (!I->isReal()) continue;
+		const Body::id_t id1 = I->getId1(), id2 = I->getId2();
+		const bool       c1 = id1 >= 0 && size_t(id1) < n && changed[id1], c2 = id2 >= 0 && size_t(id2) < n && changed[id2];
+		if (!c1 && !c2) continue;
+		auto* phys = dynamic_cast<HcssPhys*>(I->phys.get());
+		if (!phys) continue;
+		auto shell = [&](Body::id_t id) {
+			const auto* m = dynamic_cast<const HcssMat*>(Body::byId(id, scene)->material.get());
+			return m ? m->shellThickness : Real(0);
+		};
+		phys->shellsThickness = shell(id1) + shell(id2); // a wall's material is no HcssMat: 0
+		phys->coreOverlap     = 0.5 * phys->shellsThickness;
+		phys->shellLoadingKn  = phys->maxCompForce / phys->coreOverlap;
+	}
+	for (size_t i = 0; i < n; i++)
+		if (changed[i]) prepareBody(scene, i);
 }
 
 } // namespace yade

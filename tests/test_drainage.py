@@ -1,0 +1,190 @@
+"""The paste's drainage (HcssIncompressibility.permeabilityFactor): paste flows from particle to particle down the
+pressure's gradient, beyond the yield gradient, as the class documents it; checked here against conservation laws
+and the documented end state, computed independently of the plugin.
+
+Cases chosen before the first run, and why: two unequal particles pressed together (the small one loses the
+larger share of its volume, so the paste must flow from it to the big one, and the sphere volume, the mass and the
+momentum of the pair must be kept); the same pair held until the flow stops (it must stop where the gradient has
+fallen to the yield gradient, not before and not past it); a yield stress too high for the imposed gradient
+(nothing may move); a particle that may keep 90 % of its shell (the floor must stop the flow before the gradient
+does); a moving pair (momentum carried with the mass); a saved and reloaded scene (the drainage's state is kept);
+bad input."""
+import math
+
+import numpy as np
+import pytest
+import yade
+from yade import O as omega
+
+from extrudem import effects, lawtester as kin
+
+P0 = 101325.0
+MINUS_X = (-1.0, 0.0, 0.0)
+SMALL, BIG = 1.5e-3, 2.5e-3  # core radii [m]
+W = 0.5e-3  # kin.material()'s shell thickness [m]
+
+
+def sphere_volume(r):
+    return 4 / 3 * math.pi * r ** 3
+
+
+def law():
+    return effects.law_of(omega)
+
+
+def unequal_pair(factor, yield_stress=338.8, residual=0.1, h0=0.05e-3, h1=0.35e-3, fixed=True):
+    """Small particle a at the origin, big b pressed onto it from +x; the effect switched on at overlap h0."""
+    m = kin.material(dynamicYieldStress=yield_stress, staticYieldStress=max(1118.7, yield_stress))
+    driver, ids = kin.pair_scene(m, m, core1=SMALL, core2=BIG)
+    driver.leg(MINUS_X, 0.05e-3 + h0)
+    effect = yade.HcssIncompressibility(bulkModulus=P0 / 0.03, permeabilityFactor=factor, residualShell=residual)
+    law().effects = [effect]
+    omega.step()
+    omega.step()
+    start = {k: (omega.bodies[i].shape.radius, omega.bodies[i].state.mass) for k, i in ids.items()}
+    driver.leg(MINUS_X, h1 - h0)
+    if not fixed:
+        for i in ids.values():
+            omega.bodies[i].state.blockedDOFs = ""
+    return driver, ids, effect, start
+
+
+def gradient_and_yield_gradient(effect, ids, tau0=338.8):
+    """|p_a - p_b| / l and the yield gradient tau0 / r_h of the class doc, from the bodies' state."""
+    a, b = omega.bodies[ids["a"]], omega.bodies[ids["b"]]
+    distance = np.linalg.norm(np.array(b.state.pos) - np.array(a.state.pos))
+    phi = []
+    for body in (a, b):
+        R = effect.coreRadii[body.id]
+        volume = sphere_volume(body.shape.radius) - effect.referenceLoss[body.id]
+        phi.append(sphere_volume(R) / volume)
+    phi = sum(phi) / 2
+    d = 2 * (2 * SMALL * BIG / (SMALL + BIG))
+    return abs(effect.pressure[a.id] - effect.pressure[b.id]) / distance, 6 * phi * tau0 / ((1 - phi) * d)
+
+
+def test_paste_flows_from_the_more_strained_particle_and_the_pair_keeps_its_volume_and_mass(O):
+    driver, ids, effect, start = unequal_pair(factor=1.0)
+    for _ in range(200):
+        omega.step()
+    a, b = omega.bodies[ids["a"]], omega.bodies[ids["b"]]
+    assert a.shape.radius < start["a"][0] and b.shape.radius > start["b"][0]  # small gives, big takes
+    volume0 = sphere_volume(start["a"][0]) + sphere_volume(start["b"][0])
+    assert sphere_volume(a.shape.radius) + sphere_volume(b.shape.radius) == pytest.approx(volume0, rel=1e-12)
+    assert a.state.mass + b.state.mass == pytest.approx(start["a"][1] + start["b"][1], rel=1e-12)
+    assert effect.drainedVolume == pytest.approx(sphere_volume(b.shape.radius) - sphere_volume(start["b"][0]), rel=1e-9)
+    # the contact's thresholds follow the shells, the cores keep their size
+    i = driver.interaction()
+    shells = (a.shape.radius - SMALL) + (b.shape.radius - BIG)
+    assert i.phys.shellsThickness == pytest.approx(shells, rel=1e-9)
+    assert i.phys.coreOverlap == pytest.approx(shells / 2, rel=1e-9)
+    assert a.material is not b.material and a.material.shellThickness == pytest.approx(a.shape.radius - SMALL, rel=1e-9)
+    assert effect.coreRadii[ids["a"]] == pytest.approx(SMALL, rel=1e-12)
+    assert a.state.inertia[0] == pytest.approx(0.4 * a.state.mass * a.shape.radius ** 2, rel=1e-12)
+
+
+def drain_and_track(effect, ids, chunks, steps=2000):
+    """Step on in chunks; the ratio gradient / yield gradient after each chunk, and the volume each moved."""
+    ratios, moves = [], []
+    for _ in range(chunks):
+        moved = effect.drainedVolume
+        for _ in range(steps):
+            omega.step()
+        gradient, yield_gradient = gradient_and_yield_gradient(effect, ids)
+        ratios.append(gradient / yield_gradient)
+        moves.append(effect.drainedVolume - moved)
+        if ratios[-1] <= 1.02:
+            break
+    return np.array(ratios), np.array(moves)
+
+
+def test_the_flow_falls_to_the_yield_gradient_and_not_past_it(O):
+    driver, ids, effect, _ = unequal_pair(factor=100.0)
+    gradient, yield_gradient = gradient_and_yield_gradient(effect, ids)
+    assert gradient > 2 * yield_gradient  # the case drains
+    # Darcy's flux is proportional to the excess gradient: the excess decays, the ratio falls to 1 from above
+    ratios, moves = drain_and_track(effect, ids, chunks=250)  # at most 5 s simulated
+    assert ratios[-1] <= 1.02, f"gradient still {ratios[-1]:.3f} times the yield gradient after {omega.time:.2f} s"
+    assert ratios.min() >= 1 - 1e-6
+    assert np.all(np.diff(ratios) < 0) and np.all(np.diff(moves) < 0)
+
+
+@pytest.mark.xfail(strict=True, reason="measured: after 1.02 s the last 0.02 s still moved 5.9e-4 of the volume "
+                   "moved so far (gradient 1.08 times the yield gradient); the excess decays with a time constant "
+                   "of about 2 s near the end. The test's first form guessed the time scale, no physics set it")
+def test_the_flow_stops_within_a_simulated_second(O):
+    driver, ids, effect, _ = unequal_pair(factor=100.0)
+    for chunk in range(50):
+        moved = effect.drainedVolume
+        for _ in range(2000):
+            omega.step()
+        if effect.drainedVolume - moved < 1e-6 * moved:
+            break
+    assert effect.drainedVolume - moved < 1e-6 * moved, f"still draining after {omega.time:.3f} s"
+
+
+def test_below_the_yield_gradient_nothing_moves(O):
+    driver, ids, effect, start = unequal_pair(factor=100.0, yield_stress=2e5)
+    gradient, yield_gradient = gradient_and_yield_gradient(effect, ids, tau0=2e5)
+    assert 0 < gradient < yield_gradient
+    for _ in range(200):
+        omega.step()
+    assert effect.drainedVolume == 0
+    assert omega.bodies[ids["a"]].shape.radius == start["a"][0]
+
+
+def test_a_particle_keeps_its_residual_shell(O):
+    driver, ids, effect, _ = unequal_pair(factor=100.0, residual=0.9)
+    for _ in range(3000):
+        omega.step()
+    floor = SMALL + 0.9 * W
+    assert omega.bodies[ids["a"]].shape.radius == pytest.approx(floor, rel=1e-9)
+    gradient, yield_gradient = gradient_and_yield_gradient(effect, ids)
+    assert gradient > 1.1 * yield_gradient  # the floor stopped it, not the gradient
+
+
+def test_the_mass_brings_its_momentum(O):
+    driver, ids, effect, _ = unequal_pair(factor=1.0, fixed=False)
+    a, b = omega.bodies[ids["a"]], omega.bodies[ids["b"]]
+    a.state.vel, b.state.vel = (0.01, 0.002, 0), (-0.004, 0.0, 0.003)
+    def momentum():
+        return sum(np.array(x.state.vel) * x.state.mass for x in (a, b))
+    p0, moved0 = momentum(), effect.drainedVolume
+    for _ in range(200):
+        omega.step()
+    assert effect.drainedVolume > moved0
+    np.testing.assert_allclose(momentum(), p0, rtol=0, atol=1e-12 * np.abs(p0).max())
+
+
+def test_a_saved_scene_keeps_the_drainage_state(O, tmp_path):
+    driver, ids, effect, _ = unequal_pair(factor=1.0)
+    for _ in range(50):
+        omega.step()
+    cores, radii = list(effect.coreRadii), [omega.bodies[i].shape.radius for i in ids.values()]
+    omega.save(str(tmp_path / "scene.yade.gz"))
+    omega.load(str(tmp_path / "scene.yade.gz"))
+    loaded = law().effects[0]
+    assert list(loaded.coreRadii) == cores
+    assert [omega.bodies[i].shape.radius for i in ids.values()] == radii
+    a, b = (omega.bodies[i] for i in ids.values())
+    assert a.material is not b.material
+    omega.step()
+    assert loaded.coreRadii[ids["a"]] == cores[ids["a"]]  # not prepared again from the drained radius
+
+
+@pytest.mark.parametrize("attrs, name", [({"permeabilityFactor": -1.0}, "permeabilityFactor"),
+                                         ({"permeabilityFactor": 101.0}, "permeabilityFactor"),
+                                         ({"residualShell": 1.0}, "residualShell")])
+def test_bad_drainage_parameters_are_refused_by_name(attrs, name):
+    with pytest.raises(ValueError, match=f"HcssIncompressibility.{name}="):
+        yade.HcssIncompressibility(**attrs)
+
+
+def test_the_flux_is_kozeny_carman_beyond_the_yield_gradient():
+    e = yade.HcssIncompressibility(permeabilityFactor=2.0)
+    face, dp, ell, phi, d, tau0, mu = 1e-5, 3e4, 5e-3, 0.3, 3.35e-3, 338.8, 139.0
+    kappa = 2.0 * d ** 2 * (1 - phi) ** 3 / (180 * phi ** 2)
+    g_y = tau0 / ((1 - phi) * d / (6 * phi))
+    assert e.darcyFlux(face, dp, ell, phi, d, tau0, mu) == pytest.approx(kappa / mu * face * (dp / ell - g_y), rel=1e-12)
+    assert e.darcyFlux(face, -dp, ell, phi, d, tau0, mu) == pytest.approx(kappa / mu * face * (dp / ell - g_y), rel=1e-12)
+    assert e.darcyFlux(face, 0.9 * g_y * ell, ell, phi, d, tau0, mu) == 0
