@@ -186,8 +186,9 @@ def run(omega, handle, watchdog=None, effects=None, checkpoint=None):
         pos = np.array([omega.bodies[i].state.pos for i in c.ids])
         mass = np.array([omega.bodies[i].state.mass for i in c.ids])
         if core_volume is None:  # the cores' volumes [m3]: rigid, so the column's skeleton is what they fill
-            core_volume = 4.0 / 3.0 * math.pi * (np.array([omega.bodies[i].shape.radius for i in c.ids])
-                                                 - c.sizes.shell_thickness) ** 3
+            # each body's own shell: the drainage gives every particle its material and moves its radius
+            core_volume = 4.0 / 3.0 * math.pi * np.array([omega.bodies[i].shape.radius
+                                                          - omega.bodies[i].material.shellThickness for i in c.ids]) ** 3
         p.setdefault("column_cores_m3", []).append(float(np.sum(core_volume[pos[:, 2] >= 0])))
         handle.samples.append((omega.time - t0, float(np.mean(reads)),
                                float(mass[pos[:, 2] < 0].sum())))
@@ -209,7 +210,9 @@ def run(omega, handle, watchdog=None, effects=None, checkpoint=None):
                                       (start - piston_z[-1]) / start))
     state = column.get("state", "unknown")
     filament = filament_geometry(omega, c.ids)
+    drained = sum(getattr(e, "permeabilityFactor", 0) > 0 and e.drainedVolume for e in catalogue.law_of(omega).effects)
     return {
+        "drained_paste_m3": float(drained),
         "outlet_diameter_m": handle.outlet_diameter,
         "ratio_a": handle.outlet_diameter / (D_MAX_MM * 1e-3),
         "time_s": t.tolist(), "piston_force_N": force.tolist(), "extruded_mass_kg": extruded.tolist(),
