@@ -38,6 +38,8 @@ def summary(result):
             "steady_from_s": None if first is None else float(first),
             "density_end_over_start": float(density[-1] / density[0]),
             "core_share": float(np.mean(result["nozzle_core_load_share"][-n:])), "state": state,
+            "core_fraction_end": float(result["core_fraction"][-1]) if result.get("core_fraction") else float("nan"),
+            "drained_paste_m3": float(result.get("drained_paste_m3", 0.0)),
             "wall_s": result["wall_time_s"]}
 
 
@@ -51,15 +53,17 @@ for name, rows in groups.items():
         sys.exit(f"--group {name}: no file matches")
     print(f"## {name}")
     print("| nozzle, packing | factor | particles | force, last second [N] | force at 2 s [N] | outflow / swept, last second "
-          "| outflow >= 0.9 from [s] | density end / start | nozzle force on touching cores | state | wall s |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|")
+          "| outflow >= 0.9 from [s] | density end / start | column's core fraction, end | nozzle force on touching cores "
+          "| paste drained [cm³] | state | wall s |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
         steady = "never" if r["steady_from_s"] is None else f"{r['steady_from_s']:.1f}"
         print(f"| {r['nozzle_mm']} mm, {r['seed']} | {r['factor']:.2f} | {r['particles']} | {r['force_N']:.1f} ± "
               f"{r['force_sd_N']:.1f} | {r['force_at_2s_N']:.1f} | {r['outflow_over_swept']:.2f} | {steady} | "
-              f"{r['density_end_over_start']:.2f} | {r['core_share']:.2f} | {r['state']} | {r['wall_s']:.0f} |")
+              f"{r['density_end_over_start']:.2f} | {r['core_fraction_end']:.3f} | {r['core_share']:.2f} | "
+              f"{r['drained_paste_m3'] * 1e6:.1f} | {r['state']} | {r['wall_s']:.0f} |")
 names = list(groups)
-for key in ("force_N", "outflow_over_swept", "density_end_over_start"):
+for key in ("force_N", "outflow_over_swept", "density_end_over_start", "core_fraction_end", "core_share"):
     for nozzle in sorted({r["nozzle_mm"] for rows in groups.values() for r in rows}):
         values = {g: [r[key] for r in groups[g] if r["nozzle_mm"] == nozzle] for g in names}
         line = "; ".join(f"{g} {np.mean(v):.3g} ± {np.std(v, ddof=1) if len(v) > 1 else float('nan'):.2g} ({len(v)})"
