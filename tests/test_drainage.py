@@ -188,3 +188,20 @@ def test_the_flux_is_kozeny_carman_beyond_the_yield_gradient():
     assert e.darcyFlux(face, dp, ell, phi, d, tau0, mu) == pytest.approx(kappa / mu * face * (dp / ell - g_y), rel=1e-12)
     assert e.darcyFlux(face, -dp, ell, phi, d, tau0, mu) == pytest.approx(kappa / mu * face * (dp / ell - g_y), rel=1e-12)
     assert e.darcyFlux(face, 0.9 * g_y * ell, ell, phi, d, tau0, mu) == 0
+
+
+def test_an_extrusion_with_drainage_keeps_the_mass_and_the_sphere_volume(O):
+    """The `test` extrusion through 15 mm with the drainage on: paste moves (the narrow outlet's pressure drives it),
+    and the concrete's mass and the particles' total sphere volume stay what they were, to round-off."""
+    from extrudem.experiments import extrusion
+    handle = extrusion.build(omega, "M1", 15, "test")
+    ids = handle.concrete.ids
+    mass0 = handle.concrete.mass(omega)
+    volume0 = sum(sphere_volume(omega.bodies[i].shape.radius) for i in ids)
+    spec = effects.parse("incompressibility=3.3775e6,incompressibility.permeabilityFactor=1")
+    result = extrusion.run(omega, handle, effects=spec)
+    assert result["drained_paste_m3"] > 1e-3 * volume0
+    assert handle.concrete.mass(omega) == pytest.approx(mass0, rel=1e-9)
+    assert sum(sphere_volume(omega.bodies[i].shape.radius) for i in ids) == pytest.approx(volume0, rel=1e-9)
+    cores = [omega.bodies[i].shape.radius - omega.bodies[i].material.shellThickness for i in ids]
+    np.testing.assert_allclose(cores, [law().effects[0].coreRadii[i] for i in ids], rtol=1e-9)
