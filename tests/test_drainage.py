@@ -32,9 +32,10 @@ def law():
     return effects.law_of(omega)
 
 
-def unequal_pair(factor, yield_stress=338.8, residual=0.1, h0=0.05e-3, h1=0.35e-3, fixed=True):
+def unequal_pair(factor, yield_stress=338.8, residual=0.1, h0=0.05e-3, h1=0.35e-3, fixed=True, viscosity=139.0):
     """Small particle a at the origin, big b pressed onto it from +x; the effect switched on at overlap h0."""
-    m = kin.material(dynamicYieldStress=yield_stress, staticYieldStress=max(1118.7, yield_stress))
+    m = kin.material(dynamicYieldStress=yield_stress, staticYieldStress=max(1118.7, yield_stress),
+                     plasticViscosity=viscosity)
     driver, ids = kin.pair_scene(m, m, core1=SMALL, core2=BIG)
     driver.leg(MINUS_X, 0.05e-3 + h0)
     effect = yade.HcssIncompressibility(bulkModulus=P0 / 0.03, permeabilityFactor=factor, residualShell=residual)
@@ -109,6 +110,46 @@ def test_the_flow_falls_to_the_yield_gradient_and_not_past_it(O):
     assert np.all(np.diff(ratios) < 0) and np.all(np.diff(moves) < 0)
 
 
+def test_a_fast_paste_is_held_by_the_step_limit_and_still_stops_at_the_yield_gradient(O):
+    """A paste 1e4 times less viscous: Darcy's step would overshoot, the limit of the explicit exchange holds it."""
+    driver, ids, effect, _ = unequal_pair(factor=100.0, viscosity=0.0139)
+    ratios, moves = drain_and_track(effect, ids, chunks=50, steps=20)
+    assert ratios[-1] <= 1.02
+    assert ratios.min() >= 1 - 1e-6
+    assert len(ratios) > 2  # it takes the limited steps, not one
+
+
+def cap(c, r):
+    return math.pi * c * c * (3 * r - c) / 3
+
+
+def test_one_step_moves_darcy_s_flux_of_the_present_state(O):
+    """The flux recomputed here from the geometry (caps at the radical plane), Boyle's law and Kozeny-Carman."""
+    driver, ids, effect, _ = unequal_pair(factor=1.0)
+    for _ in range(20):
+        omega.step()
+    a, b = omega.bodies[ids["a"]], omega.bodies[ids["b"]]
+    r1, r2 = a.shape.radius, b.shape.radius
+    d = np.linalg.norm(np.array(b.state.pos) - np.array(a.state.pos))
+    x1 = (d * d + r1 * r1 - r2 * r2) / (2 * d)
+    caps = cap(r1 - x1, r1), cap(r2 - (d - x1), r2)
+    air, p, phi = 0.03, [], []
+    for body, lost, R in ((a, caps[0], SMALL), (b, caps[1], BIG)):
+        volume = sphere_volume(body.shape.radius) - effect.referenceLoss[body.id]
+        strain = (lost - effect.referenceLoss[body.id]) / volume
+        p.append(P0 * strain / (air - strain))  # Boyle's law (below the cores' cap here: checked by the test above)
+        phi.append(sphere_volume(R) / volume)
+    phi = sum(phi) / 2
+    diameter = 2 * (2 * SMALL * BIG / (SMALL + BIG))
+    kappa = diameter ** 2 * (1 - phi) ** 3 / (180 * phi ** 2)
+    excess = abs(p[0] - p[1]) / d - 338.8 * 6 * phi / ((1 - phi) * diameter)
+    face = math.pi * (r1 * r1 - x1 * x1)
+    expected = kappa / 139.0 * face * excess * omega.dt
+    moved = effect.drainedVolume
+    omega.step()
+    assert effect.drainedVolume - moved == pytest.approx(expected, rel=1e-6)
+
+
 @pytest.mark.xfail(strict=True, reason="measured: after 1.02 s the last 0.02 s still moved 5.9e-4 of the volume "
                    "moved so far (gradient 1.08 times the yield gradient); the excess decays with a time constant "
                    "of about 2 s near the end. The test's first form guessed the time scale, no physics set it")
@@ -174,7 +215,8 @@ def test_a_saved_scene_keeps_the_drainage_state(O, tmp_path):
 
 @pytest.mark.parametrize("attrs, name", [({"permeabilityFactor": -1.0}, "permeabilityFactor"),
                                          ({"permeabilityFactor": 101.0}, "permeabilityFactor"),
-                                         ({"residualShell": 1.0}, "residualShell")])
+                                         ({"residualShell": 1.0}, "residualShell"),
+                                         ({"residualShell": 0.0}, "residualShell")])
 def test_bad_drainage_parameters_are_refused_by_name(attrs, name):
     with pytest.raises(ValueError, match=f"HcssIncompressibility.{name}="):
         yade.HcssIncompressibility(**attrs)

@@ -31,6 +31,7 @@ class HcssIncompressibility : public HcssEffect {
 	// drainage (endStep): per body, the radius its bound was computed with and the step of that bound
 	mutable std::vector<Real>              radiusAtBound;
 	mutable std::vector<int>               boundIter;
+	mutable std::vector<Real>              residualShells; // per body: the thinnest shell [m] drainage leaves
 	void                                   prepareDrainage(Scene* scene) const;
 	void                                   drainTo(Scene* scene, const std::vector<Real>& gain, const std::vector<Real>& massIn, const std::vector<Vector3r>& momentumIn, const std::vector<Real>& massOut) const;
 	static int thread()
@@ -102,17 +103,23 @@ public:
 		":math:`\\frac43\\pi R^3/V_i` (each particle's own core in the concrete it holds, kept within [0.001, "
 		"0.95]); the yield gradient is :math:`G_y=\\tau_0/r_h` with the hydraulic radius :math:`r_h=(1-\\phi)d/(6\\phi)` "
 		"(a Bingham fluid flows in a capillary of radius :math:`2r_h` beyond :math:`2\\tau_0/(2r_h)`), "
-		":math:`\\tau_0` and :math:`\\mu_p` the contact's. A step moves :math:`Q\\Delta t` but never more than "
+		":math:`\\tau_0` and :math:`\\mu_p` the contact's; the pressures are those of the step's own caps (the state "
+		"after every earlier transfer). A step moves :math:`Q\\Delta t` but never more than "
 		"half of the volume that would bring the two pressures to the yield gradient's difference, divided by the "
 		"larger number of draining contacts of the two (the explicit exchange stays stable at any permeability), "
-		"and a particle keeps ``residualShell`` of the shell it had when the drainage started. The paste moves as "
+		"and a particle keeps ``residualShell`` of the shell it had when the drainage started (its mass then no less "
+		"than :math:`((R+0.1W)/(R+W))^3`, about 0.4 for `quick`'s smallest grains at the default: the time step, set "
+		"at the start for the lightest particle, then has :math:`\\omega\\Delta t` 1.6 times larger, within the "
+		"scheme's limit of 2 up to about 25 core contacts at the default safety 0.4). The paste moves as "
 		"volume of the YADE sphere (the core stays): the giver's radius shrinks, the receiver's grows, the mass "
-		"moves at the giver's density and brings its momentum (so mass and momentum are conserved; the spin is "
+		"moves at the giver's density and brings its momentum (so mass and momentum are conserved, but for an imposed "
+		"velocity component, which stays imposed; the spin is "
 		"kept, the inertia follows :math:`\\frac25mr^2`). Every particle gets its own copy of its material at the "
 		"drainage's first step, whose ``shellThickness`` follows the radius, and each contact's shell thickness, "
 		":math:`h_c` and shell slope follow it; the bridge's distances (Eqs. 3–4) keep their values from the "
-		"contact's creation. When a radius has grown by a tenth of the collider's ``verletDist`` since its bound was "
-		"made, the collider is asked to run (``Scene.doSort``). Only particle–particle contacts pass paste: walls "
+		"contact's creation. When a sphere's growth since its bound was made plus its displacement reach 0.9 of the "
+		"bound's ``sweepLength``, the collider is asked to run (``Scene.doSort``): YADE's collider watches "
+		"displacements only. Only particle–particle contacts pass paste: walls "
 		"hold it. Departure from the paper (whose particles carry their paste for ever); Kozeny–Carman and the "
 		"yield gradient as in the filtration of fresh concrete and mortars (Perrot, Rangeard, Mélinge, Estellé & Lanos, "
 		"*Extrusion criterion for firm cement-based materials*, Appl. Rheol. 19 (2009) 53042: the liquid phase "
@@ -126,7 +133,7 @@ public:
 		((std::vector<Real>, referenceLoss, , Attr::readonly, "Per body id: the caps' volume :math:`L_i^0` [m³] the body had lost when the effect started, -1 before its first measured step and for walls (kept in saved scenes, so a resumed run keeps its reference)."))
 		((std::vector<Real>, pressure, , Attr::readonly, "Per body id: the pressure :math:`p_i` [Pa] of the last step (0 for walls). A loaded scene applies the saved pressures in its first step, then its own."))
 		((Real, permeabilityFactor, 0, Attr::triggerPostLoad, "Drainage: the factor *f* [-] on Kozeny–Carman's permeability, in [0, 100]; 0 (default): the paste stays in its particle."))
-		((Real, residualShell, 0.1, Attr::triggerPostLoad, "Drainage: the fraction [-] of its shell a particle keeps, in [0, 1) (a shell drained away entirely would leave the law no film)."))
+		((Real, residualShell, 0.1, Attr::triggerPostLoad, "Drainage: the fraction [-] of its shell a particle keeps, in (0, 1) (a shell drained away entirely would leave the law no film); never less than :math:`1.001\\cdot2F_{max,comp}/k_{n,s}`, the thinnest shell whose elastic slope is still at least its loading slope (HcssMat's own condition)."))
 		((std::vector<Real>, coreRadii, , Attr::readonly, "Drainage: per body id, the core radius R [m] (the sphere's radius less the shell) when the drainage started; -1 for walls."))
 		((std::vector<Real>, startShells, , Attr::readonly, "Drainage: per body id, the shell thickness [m] when the drainage started; -1 for walls."))
 		((Real, drainedVolume, 0, Attr::readonly, "Drainage: the paste volume [m³] moved from particle to particle so far (every transfer counted once).")),
@@ -148,7 +155,7 @@ void HcssIncompressibility::postLoad(HcssIncompressibility&)
 	hcssRequireStrength(*this, bulkModulus, "HcssIncompressibility", "[Pa]");
 	hcssRequire(atmosphericPressure > 0, "HcssIncompressibility", "atmosphericPressure", atmosphericPressure, "> 0 [Pa]");
 	hcssRequire(permeabilityFactor >= 0 && permeabilityFactor <= 100, "HcssIncompressibility", "permeabilityFactor", permeabilityFactor, "in [0, 100]");
-	hcssRequire(residualShell >= 0 && residualShell < 1, "HcssIncompressibility", "residualShell", residualShell, "in [0, 1)");
+	hcssRequire(residualShell > 0 && residualShell < 1, "HcssIncompressibility", "residualShell", residualShell, "in (0, 1)");
 }
 
 Real HcssIncompressibility::pressureAt(Real strain, Real cap) const
@@ -290,7 +297,11 @@ void HcssIncompressibility::prepareDrainage(Scene* scene) const
 		if (radius[i] <= 0 || self.coreRadii[i] >= 0) continue; // a wall, or prepared already (a loaded scene)
 		const auto& b = Body::byId(i, scene);
 		// every particle its own material, so that its shell thickness can follow its radius
-		auto own    = shared_ptr<HcssMat>(new HcssMat(*static_cast<const HcssMat*>(b->material.get())));
+		const auto& mat = *static_cast<const HcssMat*>(b->material.get());
+		if (mat.plasticViscosity <= 0)
+			throw std::invalid_argument("HcssIncompressibility.permeabilityFactor > 0 needs a paste viscosity: body #" + std::to_string(i)
+			                            + " has HcssMat.plasticViscosity=" + std::to_string(double(mat.plasticViscosity)) + ", must be > 0 [Pa s]");
+		auto own    = shared_ptr<HcssMat>(new HcssMat(mat));
 		own->id     = -1;
 		b->material = own;
 		self.coreRadii[i]   = radius[i] - own->shellThickness;
@@ -298,6 +309,13 @@ void HcssIncompressibility::prepareDrainage(Scene* scene) const
 	}
 	radiusAtBound.assign(n, 0);
 	boundIter.assign(n, -1);
+	residualShells.assign(n, 0);
+	for (size_t i = 0; i < n; i++) {
+		if (radius[i] <= 0 || coreRadii[i] < 0) continue;
+		// HcssMat requires shellKn >= 2 F_max,comp / W (the elastic slope at least the virgin one): the floor keeps it
+		const auto& mat   = *static_cast<const HcssMat*>(Body::byId(i, scene)->material.get());
+		residualShells[i] = math::max(residualShell * startShells[i], Real(1.001) * 2 * mat.maxCompForce / mat.shellKn);
+	}
 }
 
 void HcssIncompressibility::endStep(Scene* scene) const
@@ -322,9 +340,15 @@ void HcssIncompressibility::endStep(Scene* scene) const
 			if (i < caps.size()) deepest = math::max(deepest, caps[i]);
 		lost[i] += deepest;
 	}
-	auto strainStiffness = [&](size_t i) { // dp/dV [Pa/m3] of particle i
-		return tangentAt((lost[i] - referenceLoss[i]) / volume[i], modulusCap[i]) / volume[i];
-	};
+	// the pressures of the state now: pressure[] is a step behind and misses the last step's transfers, which
+	// would let two steps in a row take the same excess and overshoot the yield gradient
+	std::vector<Real> now(n, 0), stiffness(n, 0); // [Pa], dp/dV [Pa/m3]
+	for (size_t i = 0; i < n; i++)
+		if (volume[i] > 0) {
+			const Real strain = (lost[i] - referenceLoss[i]) / volume[i];
+			now[i]       = pressureAt(strain, modulusCap[i]);
+			stiffness[i] = tangentAt(strain, modulusCap[i]) / volume[i];
+		}
 	struct Transfer {
 		Body::id_t from, to;
 		Real       volume, ceiling;
@@ -342,13 +366,13 @@ void HcssIncompressibility::endStep(Scene* scene) const
 		const Real d  = math::max(r1 + r2 - h, Real(1e-3) * (r1 + r2));
 		const Real x1 = math::min(math::max((d * d + r1 * r1 - r2 * r2) / (2 * d), -r1), r1);
 		const Real face = Mathr::PI * math::max(r1 * r1 - x1 * x1, Real(0));
-		const Real dp = pressure[id1] - pressure[id2];
+		const Real dp = now[id1] - now[id2];
 		const Real phi = 0.5 * (grainFraction(id1) + grainFraction(id2)), diameter = 2 * phys->coreRadius;
 		const Real q = darcyFlux(face, dp, d, phi, diameter, phys->dynamicYieldStress, phys->plasticViscosity);
 		if (q <= 0) continue;
 		const Real yieldDrop = 6 * phi * phys->dynamicYieldStress / ((1 - phi) * diameter) * d;
-		const Real stiffness = strainStiffness(id1) + strainStiffness(id2);
-		const Real ceiling = stiffness > 0 ? (math::abs(dp) - yieldDrop) / stiffness : q * dt;
+		const Real both    = stiffness[id1] + stiffness[id2];
+		const Real ceiling = both > 0 ? (math::abs(dp) - yieldDrop) / both : q * dt;
 		transfers.push_back(dp > 0 ? Transfer { id1, id2, q * dt, ceiling } : Transfer { id2, id1, q * dt, ceiling });
 		draining[id1]++;
 		draining[id2]++;
@@ -364,7 +388,7 @@ void HcssIncompressibility::endStep(Scene* scene) const
 	auto& self = const_cast<HcssIncompressibility&>(*this);
 	for (const auto& t : transfers) {
 		const size_t i = t.from;
-		const Real   floor = sphereVolume(coreRadii[i] + residualShell * startShells[i]);
+		const Real   floor = sphereVolume(coreRadii[i] + residualShells[i]);
 		const Real   available = math::max(sphereVolume(radius[i]) - floor, Real(0));
 		const Real   v = outflow[i] > available ? t.volume * available / outflow[i] : t.volume;
 		if (v <= 0) continue;
@@ -389,7 +413,7 @@ void HcssIncompressibility::drainTo(
 	for (const auto& e : scene->engines)
 		if (const auto* collider = dynamic_cast<const InsertionSortCollider*>(e.get())) verlet = math::max(collider->verletDist, Real(0));
 	for (size_t i = 0; i < n; i++) {
-		if (gain[i] == 0) continue;
+		if (gain[i] == 0 && massIn[i] == 0 && massOut[i] == 0) continue;
 		const auto& b      = Body::byId(i, scene);
 		auto&       sphere = *static_cast<Sphere*>(b->shape.get());
 		auto&       mat    = *static_cast<HcssMat*>(b->material.get());
@@ -400,13 +424,19 @@ void HcssIncompressibility::drainTo(
 		}
 		const Real r   = math::cbrt(math::max(sphere.radius * sphere.radius * sphere.radius + 3 * gain[i] / (4 * Mathr::PI), Real(0)));
 		const Real m   = st.mass + massIn[i] - massOut[i];
-		st.vel         = ((st.mass - massOut[i]) * st.vel + momentumIn[i]) / m;
+		const Vector3r mixed = ((st.mass - massOut[i]) * st.vel + momentumIn[i]) / m;
+		for (int axis = 0; axis < 3; axis++) // an imposed velocity stays imposed
+			if (!(st.blockedDOFs & (State::DOF_X << axis))) st.vel[axis] = mixed[axis];
 		st.mass        = m;
 		st.inertia     = Vector3r::Constant(0.4 * m * r * r);
 		sphere.radius  = r;
 		mat.shellThickness = r - coreRadii[i];
 		changed[i]     = true;
-		if (verlet > 0 && r - radiusAtBound[i] > Real(0.1) * verlet) scene->doSort = true;
+		// the bound holds the sphere while growth plus displacement stay within its margin: YADE's collider watches
+		// the displacement only, so the growth asks it to run
+		const Real moved = b->bound ? (st.pos - b->bound->refPos).norm() : Real(0);
+		if (verlet > 0 && r > radiusAtBound[i] && (!b->bound || r - radiusAtBound[i] + moved >= Real(0.9) * b->bound->sweepLength))
+			scene->doSort = true;
 	}
 	for (const auto& I : *scene->interactions) { // the contacts' shell thickness follows the radii
 		if (!I->isReal()) continue;
