@@ -119,6 +119,25 @@ def test_a_fast_paste_is_held_by_the_step_limit_and_still_stops_at_the_yield_gra
     assert len(ratios) > 2  # it takes the limited steps, not one
 
 
+def test_a_drained_particle_s_pressure_is_no_stiffer_than_the_cores(O):
+    """The pressure term's tangent stiffness on a contact stays below the cores' k_n,c when the air is squeezed out
+    of a drained particle: the cap on its modulus keeps the face of the shell it started with (the centres stay
+    where they were when the paste left, so the contact faces do too)."""
+    driver, ids, effect, _ = unequal_pair(factor=100.0, viscosity=0.0139)
+    drain_and_track(effect, ids, chunks=50, steps=20)
+    assert omega.bodies[ids["a"]].material.shellThickness < 0.8 * W  # drained
+    effect.permeabilityFactor = 0  # hold the paste where it is while the pair is pressed
+    driver.leg(MINUS_X, 0.4e-3)  # past the 3 % of air: the capped regime
+    omega.step(); omega.step()
+    i = driver.interaction()
+    f1, h1 = np.linalg.norm(i.phys.normalForce) - i.phys.elastoPlasticForce - i.phys.viscousNormalForce, i.geom.penetrationDepth
+    driver.leg(MINUS_X, 0.01e-3)
+    omega.step(); omega.step()
+    f2, h2 = np.linalg.norm(i.phys.normalForce) - i.phys.elastoPlasticForce - i.phys.viscousNormalForce, i.geom.penetrationDepth
+    assert f1 > 0 and h2 > h1
+    assert (f2 - f1) / (h2 - h1) <= kin.material()["coreKn"]
+
+
 def cap(c, r):
     return math.pi * c * c * (3 * r - c) / 3
 

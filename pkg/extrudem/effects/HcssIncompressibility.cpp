@@ -182,8 +182,12 @@ void HcssIncompressibility::prepareBody(Scene* scene, size_t id) const
 	if (referenceLoss[id] < 0) return; // its reference comes with its first measured step
 	// caps of several contacts may overlap one another: the floor keeps a deeply buried particle's volume positive
 	volume[id]      = math::max(whole - referenceLoss[id], Real(0.01) * whole);
-	const Real face = Mathr::PI * W * (2 * r - W);
-	modulusCap[id]  = material->coreKn * volume[id] / (face * face);
+	// a drained shell keeps the face of its shell at the start: its contacts' faces stay as large as they were (the
+	// centres do not move when paste leaves), and a cap from the thinner shell would make the pressure term many
+	// times stiffer than the cores the time step is set for
+	const Real shell = id < startShells.size() ? math::max(W, startShells[id]) : W;
+	const Real face  = Mathr::PI * shell * (2 * r - shell);
+	modulusCap[id]   = material->coreKn * volume[id] / (face * face);
 }
 
 void HcssIncompressibility::beginStep(Scene* scene) const
