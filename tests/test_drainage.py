@@ -266,3 +266,47 @@ def test_an_extrusion_with_drainage_keeps_the_mass_and_the_sphere_volume(O):
     assert sum(sphere_volume(omega.bodies[i].shape.radius) for i in ids) == pytest.approx(volume0, rel=1e-9)
     cores = [omega.bodies[i].shape.radius - omega.bodies[i].material.shellThickness for i in ids]
     np.testing.assert_allclose(cores, [law().effects[0].coreRadii[i] for i in ids], rtol=1e-9)
+
+
+def lattice_pressures(strain=0.004, n=4):
+    """A 3-D checkerboard of fixed small and big particles (each with six neighbours of the other size), the effect
+    referenced at a light overlap, then the whole lattice compressed uniformly by ``strain`` (every distance times
+    1 - strain): the interior particles' pressures [Pa], (small ones, big ones)."""
+    m = kin.material()
+    omega.reset()
+    mat = omega.materials.append(yade.HcssMat(**m))
+    from extrudem import hcss
+    rs, rb = SMALL + W, BIG + W
+    spacing = rs + rb - 0.05e-3
+    ids = {}
+    for i in range(n):
+        for j in range(n):
+            for k in range(n):
+                core = SMALL if (i + j + k) % 2 else BIG
+                ids[(i, j, k)] = omega.bodies.append(hcss.particle((i * spacing, j * spacing, k * spacing), core,
+                                                                  omega.materials[mat], fixed=True))
+    omega.engines, _ = hcss.engines(gravity=(0, 0, 0))
+    omega.dt = kin.DT
+    effect = yade.HcssIncompressibility(bulkModulus=P0 / 0.03)
+    law().effects = [effect]
+    omega.step(); omega.step()
+    for b in omega.bodies:
+        b.state.pos = tuple((1 - strain) * np.array(b.state.pos))
+    omega.step(); omega.step()
+    inner = [key for key in ids if all(0 < x < n - 1 for x in key)]
+    small = [effect.pressure[ids[key]] for key in inner if sum(key) % 2]
+    big = [effect.pressure[ids[key]] for key in inner if not sum(key) % 2]
+    return np.array(small), np.array(big)
+
+
+@pytest.mark.xfail(strict=True, reason="measured: the interior small particles' pressure is 5.25 times the big ones' "
+                   "under the same uniform compression. The strain from the caps at the radical plane is a surface "
+                   "measure: the smaller sphere loses the larger cap, and a big particle's volume grows faster than "
+                   "its caps. With the drainage on, paste then flows from small particles to big ones without end: "
+                   "in the quick 15 mm extrusion (M1, packing 1) one particle in the barrel grew to 4.6 times its "
+                   "radius within 2.1 s of stroke while others fell to 16 % of their mass. A pore pressure needs the "
+                   "particles' cell volumes (a Laguerre tessellation), not their caps")
+def test_a_uniform_compression_gives_small_and_big_particles_one_pressure(O):
+    small, big = lattice_pressures()
+    assert small.size and big.size and big.min() > 0
+    assert small.mean() == pytest.approx(big.mean(), rel=0.1)
