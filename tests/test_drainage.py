@@ -305,7 +305,7 @@ def lattice_pressures(strain=0.004, n=4):
                    "its caps. With the drainage on, paste then flows from small particles to big ones without end: "
                    "in the quick 15 mm extrusion (M1, packing 1) one particle in the barrel grew to 4.6 times its "
                    "radius within 2.1 s of stroke while others fell to 16 % of their mass. A pore pressure needs the "
-                   "particles' cell volumes (a Laguerre tessellation), not their caps")
+                   "particles' cells (cells a uniform compression scales alike, as Voronoi cells), not their caps")
 def test_a_uniform_compression_gives_small_and_big_particles_one_pressure(O):
     small, big = lattice_pressures()
     assert small.size and big.size and big.min() > 0
