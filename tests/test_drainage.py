@@ -17,8 +17,8 @@ import yade
 from yade import O as omega
 
 from extrudem import effects, lawtester as kin
+from test_incompressibility import P0, cap, extra_normal_force, law
 
-P0 = 101325.0
 MINUS_X = (-1.0, 0.0, 0.0)
 SMALL, BIG = 1.5e-3, 2.5e-3  # core radii [m]
 W = 0.5e-3  # kin.material()'s shell thickness [m]
@@ -26,10 +26,6 @@ W = 0.5e-3  # kin.material()'s shell thickness [m]
 
 def sphere_volume(r):
     return 4 / 3 * math.pi * r ** 3
-
-
-def law():
-    return effects.law_of(omega)
 
 
 def unequal_pair(factor, yield_stress=338.8, residual=0.1, h0=0.05e-3, h1=0.35e-3, fixed=True, viscosity=139.0):
@@ -130,16 +126,12 @@ def test_a_drained_particle_s_pressure_is_no_stiffer_than_the_cores(O):
     driver.leg(MINUS_X, 0.4e-3)  # past the 3 % of air: the capped regime
     omega.step(); omega.step()
     i = driver.interaction()
-    f1, h1 = np.linalg.norm(i.phys.normalForce) - i.phys.elastoPlasticForce - i.phys.viscousNormalForce, i.geom.penetrationDepth
+    f1, h1 = extra_normal_force(i), i.geom.penetrationDepth
     driver.leg(MINUS_X, 0.01e-3)
     omega.step(); omega.step()
-    f2, h2 = np.linalg.norm(i.phys.normalForce) - i.phys.elastoPlasticForce - i.phys.viscousNormalForce, i.geom.penetrationDepth
+    f2, h2 = extra_normal_force(i), i.geom.penetrationDepth
     assert f1 > 0 and h2 > h1
     assert (f2 - f1) / (h2 - h1) <= kin.material()["coreKn"]
-
-
-def cap(c, r):
-    return math.pi * c * c * (3 * r - c) / 3
 
 
 def test_one_step_moves_darcy_s_flux_of_the_present_state(O):

@@ -33,6 +33,13 @@ class HcssIncompressibility : public HcssEffect {
 	mutable std::vector<int>               boundIter;
 	mutable std::vector<Real>              residualShells; // per body: the thinnest shell [m] drainage leaves
 	void                                   prepareDrainage(Scene* scene) const;
+	//! Per body, the caps' volume [m3] summed over the threads' sums of the step (walls: the deepest cap).
+	std::vector<Real>                      lostVolumes(size_t n) const;
+	//! Two overlapping spheres cut at their radical plane: the centres' distance d and the plane's distance x1 from
+	//! centre 1 [m], for radii r1, r2 and overlap h.
+	static void                            radicalPlane(Real r1, Real r2, Real h, Real& d, Real& x1);
+	//! The paste's yield gradient tau0 / r_h [Pa/m] for a grain fraction, grain diameter [m] and yield stress [Pa].
+	static Real                            yieldGradient(Real grains, Real diameter, Real yield);
 	void                                   drainTo(Scene* scene, const std::vector<Real>& gain, const std::vector<Real>& massIn, const std::vector<Vector3r>& momentumIn, const std::vector<Real>& massOut) const;
 	static int thread()
 	{
@@ -209,18 +216,7 @@ void HcssIncompressibility::beginStep(Scene* scene) const
 	const size_t n    = scene->bodies->size();
 	const bool   measured = sumsStep >= 0 && sumsStep == scene->iter - 1; // the last step summed every contact
 	const bool   resumed  = sumsStep < 0 && self.pressure.size() == n;   // a loaded scene: its saved pressures
-	std::vector<Real> lost(n, 0);
-	if (measured)
-		for (size_t t = 0; t < capsBy.size(); t++)
-			for (size_t i = 0; i < n && i < capsBy[t].size(); i++)
-				lost[i] += capsBy[t][i];
-	if (measured)
-		for (size_t i = 0; i < n; i++) {
-			Real deepest = 0;
-			for (size_t t = 0; t < wallCapBy.size(); t++)
-				if (i < wallCapBy[t].size()) deepest = math::max(deepest, wallCapBy[t][i]);
-			lost[i] += deepest;
-		}
+	const std::vector<Real> lost = measured ? lostVolumes(n) : std::vector<Real>(n, 0);
 	if (radius.size() != n) { // bodies came, or the scene was loaded
 		self.referenceLoss.resize(n, -1);
 		radius.assign(n, 0);
@@ -259,8 +255,8 @@ void HcssIncompressibility::addForces(const HcssKinematics& k, const HcssPhys&, 
 	auto         cap = [](Real c, Real r) { return Mathr::PI * c * c * (3 * r - c) / 3; };
 	Real         face2, p;
 	if (r1 > 0 && r2 > 0) { // the caps cut at the radical plane, x1 from centre 1
-		const Real d  = math::max(r1 + r2 - h, Real(1e-3) * (r1 + r2));
-		const Real x1 = math::min(math::max((d * d + r1 * r1 - r2 * r2) / (2 * d), -r1), r1);
+		Real d, x1;
+		radicalPlane(r1, r2, h, d, x1);
 		const Real c1 = r1 - x1, c2 = math::min(math::max(r2 - (d - x1), Real(0)), 2 * r2);
 		auto& caps = capsBy[thread()];
 		caps[k.id1] += cap(c1, r1);
@@ -290,6 +286,32 @@ Real HcssIncompressibility::tangentAt(Real strain, Real cap) const
 	return strain <= capped ? p0 * air / ((air - strain) * (air - strain)) : cap;
 }
 
+std::vector<Real> HcssIncompressibility::lostVolumes(size_t n) const
+{
+	std::vector<Real> lost(n, 0);
+	for (const auto& caps : capsBy)
+		for (size_t i = 0; i < n && i < caps.size(); i++)
+			lost[i] += caps[i];
+	for (size_t i = 0; i < n; i++) {
+		Real deepest = 0;
+		for (const auto& caps : wallCapBy)
+			if (i < caps.size()) deepest = math::max(deepest, caps[i]);
+		lost[i] += deepest;
+	}
+	return lost;
+}
+
+void HcssIncompressibility::radicalPlane(Real r1, Real r2, Real h, Real& d, Real& x1)
+{
+	d  = math::max(r1 + r2 - h, Real(1e-3) * (r1 + r2));
+	x1 = math::min(math::max((d * d + r1 * r1 - r2 * r2) / (2 * d), -r1), r1);
+}
+
+Real HcssIncompressibility::yieldGradient(Real grains, Real diameter, Real yield)
+{
+	return 6 * grains * math::max(yield, Real(0)) / ((1 - grains) * diameter); // tau0 / r_h, r_h = (1 - phi) d / (6 phi)
+}
+
 Real HcssIncompressibility::darcyFlux(Real face, Real dp, Real distance, Real grains, Real diameter, Real yield, Real viscosity) const
 {
 	hcssRequire(distance > 0, "HcssIncompressibility", "darcyFlux(distance)", distance, "> 0 [m]");
@@ -298,8 +320,7 @@ Real HcssIncompressibility::darcyFlux(Real face, Real dp, Real distance, Real gr
 	hcssRequire(viscosity > 0, "HcssIncompressibility", "darcyFlux(viscosity)", viscosity, "> 0 [Pa s]");
 	const Real open = 1 - grains;
 	const Real kappa = permeabilityFactor * diameter * diameter * open * open * open / (180 * grains * grains);
-	const Real yieldGradient = 6 * grains * math::max(yield, Real(0)) / (open * diameter); // tau0 / r_h
-	const Real excess = math::abs(dp) / distance - yieldGradient;
+	const Real excess = math::abs(dp) / distance - yieldGradient(grains, diameter, yield);
 	return excess > 0 ? kappa / viscosity * math::max(face, Real(0)) * excess : 0;
 }
 
@@ -308,27 +329,26 @@ void HcssIncompressibility::prepareDrainage(Scene* scene) const
 	auto&        self = const_cast<HcssIncompressibility&>(*this);
 	const size_t n    = radius.size();
 	if (self.coreRadii.size() != n) { self.coreRadii.resize(n, -1); self.startShells.resize(n, -1); }
-	for (size_t i = 0; i < n; i++) {
-		if (radius[i] <= 0 || self.coreRadii[i] >= 0) continue; // a wall, or prepared already (a loaded scene)
-		const auto& b = Body::byId(i, scene);
-		// every particle its own material, so that its shell thickness can follow its radius
-		const auto& mat = *static_cast<const HcssMat*>(b->material.get());
-		if (mat.plasticViscosity <= 0)
-			throw std::invalid_argument("HcssIncompressibility.permeabilityFactor > 0 needs a paste viscosity: body #" + std::to_string(i)
-			                            + " has HcssMat.plasticViscosity=" + std::to_string(double(mat.plasticViscosity)) + ", must be > 0 [Pa s]");
-		auto own    = shared_ptr<HcssMat>(new HcssMat(mat));
-		own->id     = -1;
-		b->material = own;
-		self.coreRadii[i]   = radius[i] - own->shellThickness;
-		self.startShells[i] = own->shellThickness;
-	}
 	radiusAtBound.assign(n, 0);
 	boundIter.assign(n, -1);
 	residualShells.assign(n, 0);
 	for (size_t i = 0; i < n; i++) {
-		if (radius[i] <= 0 || coreRadii[i] < 0) continue;
+		if (radius[i] <= 0) continue; // a wall
+		const auto& b = Body::byId(i, scene);
+		if (self.coreRadii[i] < 0) { // not prepared yet (a loaded scene's are)
+			const auto& shared = *static_cast<const HcssMat*>(b->material.get());
+			if (shared.plasticViscosity <= 0)
+				throw std::invalid_argument("HcssIncompressibility.permeabilityFactor > 0 needs a paste viscosity: body #" + std::to_string(i)
+				                            + " has HcssMat.plasticViscosity=" + std::to_string(double(shared.plasticViscosity)) + ", must be > 0 [Pa s]");
+			// every particle its own material, so that its shell thickness can follow its radius
+			auto own    = shared_ptr<HcssMat>(new HcssMat(shared));
+			own->id     = -1;
+			b->material = own;
+			self.coreRadii[i]   = radius[i] - own->shellThickness;
+			self.startShells[i] = own->shellThickness;
+		}
 		// HcssMat requires shellKn >= 2 F_max,comp / W (the elastic slope at least the virgin one): the floor keeps it
-		const auto& mat   = *static_cast<const HcssMat*>(Body::byId(i, scene)->material.get());
+		const auto& mat   = *static_cast<const HcssMat*>(b->material.get());
 		residualShells[i] = math::max(residualShell * startShells[i], Real(1.001) * 2 * mat.maxCompForce / mat.shellKn);
 	}
 }
@@ -345,16 +365,7 @@ void HcssIncompressibility::endStep(Scene* scene) const
 	auto grainFraction = [&](size_t i) {
 		return math::min(math::max(sphereVolume(coreRadii[i]) / volume[i], Real(1e-3)), Real(0.95));
 	};
-	std::vector<Real> lost(n, 0); // the caps' volume of this step, as the next step's beginStep will sum it
-	for (const auto& caps : capsBy)
-		for (size_t i = 0; i < n && i < caps.size(); i++)
-			lost[i] += caps[i];
-	for (size_t i = 0; i < n; i++) {
-		Real deepest = 0;
-		for (const auto& caps : wallCapBy)
-			if (i < caps.size()) deepest = math::max(deepest, caps[i]);
-		lost[i] += deepest;
-	}
+	const std::vector<Real> lost = lostVolumes(n); // this step's caps, as the next step's beginStep will sum them
 	// the pressures of the state now: pressure[] is a step behind and misses the last step's transfers, which
 	// would let two steps in a row take the same excess and overshoot the yield gradient
 	std::vector<Real> now(n, 0), stiffness(n, 0); // [Pa], dp/dV [Pa/m3]
@@ -378,14 +389,14 @@ void HcssIncompressibility::endStep(Scene* scene) const
 		const auto* phys = dynamic_cast<const HcssPhys*>(I->phys.get());
 		if (!geom || !phys || phys->wallContact || geom->penetrationDepth <= 0) continue;
 		const Real r1 = radius[id1], r2 = radius[id2], h = geom->penetrationDepth;
-		const Real d  = math::max(r1 + r2 - h, Real(1e-3) * (r1 + r2));
-		const Real x1 = math::min(math::max((d * d + r1 * r1 - r2 * r2) / (2 * d), -r1), r1);
+		Real d, x1;
+		radicalPlane(r1, r2, h, d, x1);
 		const Real face = Mathr::PI * math::max(r1 * r1 - x1 * x1, Real(0));
 		const Real dp = now[id1] - now[id2];
 		const Real phi = 0.5 * (grainFraction(id1) + grainFraction(id2)), diameter = 2 * phys->coreRadius;
 		const Real q = darcyFlux(face, dp, d, phi, diameter, phys->dynamicYieldStress, phys->plasticViscosity);
 		if (q <= 0) continue;
-		const Real yieldDrop = 6 * phi * phys->dynamicYieldStress / ((1 - phi) * diameter) * d;
+		const Real yieldDrop = yieldGradient(phi, diameter, phys->dynamicYieldStress) * d;
 		const Real both    = stiffness[id1] + stiffness[id2];
 		const Real ceiling = both > 0 ? (math::abs(dp) - yieldDrop) / both : q * dt;
 		transfers.push_back(dp > 0 ? Transfer { id1, id2, q * dt, ceiling } : Transfer { id2, id1, q * dt, ceiling });

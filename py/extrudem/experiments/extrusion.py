@@ -210,7 +210,7 @@ def run(omega, handle, watchdog=None, effects=None, checkpoint=None):
                                       (start - piston_z[-1]) / start))
     state = column.get("state", "unknown")
     filament = filament_geometry(omega, c.ids)
-    drained = sum(getattr(e, "permeabilityFactor", 0) > 0 and e.drainedVolume for e in catalogue.law_of(omega).effects)
+    drained = sum(getattr(e, "drainedVolume", 0.0) for e in catalogue.law_of(omega).effects)  # 0 with the drainage off
     return {
         "drained_paste_m3": float(drained),
         "outlet_diameter_m": handle.outlet_diameter,
