@@ -40,7 +40,13 @@ def summary(result):
             "core_share": float(np.mean(result["nozzle_core_load_share"][-n:])), "state": state,
             "core_fraction_end": float(result["core_fraction"][-1]) if result.get("core_fraction") else float("nan"),
             "drained_paste_m3": float(result.get("drained_paste_m3", 0.0)),
+            "shells": result.get("shell_over_start_quantiles", []),
             "wall_s": result["wall_time_s"]}
+
+
+def shells(quantiles):
+    """min, median, max of the shells over their start (extrusion.SHELL_QUANTILES), or '–' without drainage."""
+    return ", ".join(f"{q:.2f}" for q in (quantiles[0], quantiles[2], quantiles[-1])) if quantiles else "–"
 
 
 parser = argparse.ArgumentParser(prog="extrusion_state_table.py")
@@ -54,14 +60,14 @@ for name, rows in groups.items():
     print(f"## {name}")
     print("| nozzle, packing | factor | particles | force, last second [N] | force at 2 s [N] | outflow / swept, last second "
           "| outflow >= 0.9 from [s] | density end / start | column's core fraction, end | nozzle force on touching cores "
-          "| paste drained [cm³] | state | wall s |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+          "| paste drained [cm³] | shell / start: min, median, max | state | wall s |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
         steady = "never" if r["steady_from_s"] is None else f"{r['steady_from_s']:.1f}"
         print(f"| {r['nozzle_mm']} mm, {r['seed']} | {r['factor']:.2f} | {r['particles']} | {r['force_N']:.1f} ± "
               f"{r['force_sd_N']:.1f} | {r['force_at_2s_N']:.1f} | {r['outflow_over_swept']:.2f} | {steady} | "
               f"{r['density_end_over_start']:.2f} | {r['core_fraction_end']:.3f} | {r['core_share']:.2f} | "
-              f"{r['drained_paste_m3'] * 1e6:.1f} | {r['state']} | {r['wall_s']:.0f} |")
+              f"{r['drained_paste_m3'] * 1e6:.1f} | {shells(r['shells'])} | {r['state']} | {r['wall_s']:.0f} |")
 names = list(groups)
 for key in ("force_N", "outflow_over_swept", "density_end_over_start", "core_fraction_end", "core_share"):
     for nozzle in sorted({r["nozzle_mm"] for rows in groups.values() for r in rows}):

@@ -22,6 +22,9 @@ class HcssIncompressibility : public HcssEffect {
 	// visits its contacts; at the first contact of the next step the sums become the bodies' pressures for that
 	// step (one step behind, as YADE's explicit scheme is for every force).
 	mutable std::vector<std::vector<Real>> capsBy, wallCapBy;            // [thread][body id] [m3]
+	// per thread and body, how fast those caps grow with the body's own radius (the others' held) [m2]: what the
+	// drainage's step limit needs to know of a transfer's effect on the pressures (endStep)
+	mutable std::vector<std::vector<Real>> capRateBy, wallCapRateBy;
 	mutable long                           sumsStep = -1;                // the step the sums belong to (-1: none yet)
 	mutable std::vector<Real>              radius, volume, modulusCap;   // per body [m], [m3], [Pa]; 0 for walls
 	mutable std::mutex                     stepLock;
@@ -33,8 +36,16 @@ class HcssIncompressibility : public HcssEffect {
 	mutable std::vector<int>               boundIter;
 	mutable std::vector<Real>              residualShells; // per body: the thinnest shell [m] drainage leaves
 	void                                   prepareDrainage(Scene* scene) const;
-	//! Per body, the caps' volume [m3] summed over the threads' sums of the step (walls: the deepest cap).
-	std::vector<Real>                      lostVolumes(size_t n) const;
+	//! Per body, the caps' volume [m3] summed over the threads' sums of the step (walls: the deepest cap); with
+	//! ``rates``, also their derivative by the body's own radius [m2].
+	std::vector<Real>                      lostVolumes(size_t n, std::vector<Real>* rates = nullptr) const;
+	//! A cap's volume [m3] of height c on a sphere of radius r, and its partial derivatives by c and by r [m2].
+	static Real                            capVolume(Real c, Real r) { return Mathr::PI * c * c * (3 * r - c) / 3; }
+	static Real                            capByHeight(Real c, Real r) { return Mathr::PI * c * (2 * r - c); }
+	static Real                            capByRadius(Real c) { return Mathr::PI * c * c; }
+	//! The caps two overlapping spheres lose at the ratio plane (class doc): heights c1, c2 [m] and the
+	//! derivatives [m2] of cap 1 by r1 and by r2, at centre distance d.
+	static void                            ratioCaps(Real r1, Real r2, Real d, Real& c1, Real& c2, Real& cap1ByR1, Real& cap1ByR2, Real& cap2ByR2, Real& cap2ByR1);
 	//! Two overlapping spheres cut at their radical plane: the centres' distance d and the plane's distance x1 from
 	//! centre 1 [m], for radii r1, r2 and overlap h.
 	static void                            radicalPlane(Real r1, Real r2, Real h, Real& d, Real& x1);
@@ -78,9 +89,14 @@ public:
 		"[m³] it held when the effect started (the specimen as prepared: the sums of the first step in which the law "
 		"called the effect, which is the step it is switched on in any specimen with a contact; a body without "
 		"contacts then has :math:`L_i^0=0`, one added later its own first step), :math:`L_i` being the volume of the "
-		"spherical caps it loses to its contacts (cut at each contact's radical plane; at a wall the cap of "
-		"height *h*; a particle's wall contacts count as one cap, the deepest, since a facet mesh gives one contact "
-		"per facet touched). Its volumetric strain is :math:`\\varepsilon_i=(L_i-L_i^0)/V_i` (> 0 compressed; the "
+		"spherical caps it loses to its contacts (at a wall the cap of height *h*; a particle's wall contacts count "
+		"as one cap, the deepest, since a facet mesh gives one contact per facet touched). Two particles' caps are "
+		"cut at the plane that divides their centres' distance *d* in the ratio of their radii, "
+		":math:`x_1=d\\,r_1/(r_1+r_2)` from centre 1: there both caps have the same height relative to their "
+		"sphere, :math:`(r_1+r_2-d)/(r_1+r_2)`, so a uniform compression takes the same fraction of every "
+		"particle's volume whatever its size (at the radical plane, the spheres' intersection circle, the smaller "
+		"sphere would lose the larger share: in `quick`'s M1 barrel packings 1–3 its smallest third by core took "
+		"1.53–1.56 times the largest third's strain, bench/strain_bias.py). Its volumetric strain is :math:`\\varepsilon_i=(L_i-L_i^0)/V_i` (> 0 compressed; the "
 		"prepared state costs nothing, and a particle that loses contacts feels no suction: the paste bridge's "
 		"tension is the law's).\n\n"
 		"**Pressure.** The air, a volume fraction :math:`\\phi=p_0/K_0` of the concrete at the atmospheric "
@@ -100,12 +116,13 @@ public:
 		"(a wall by :math:`p\\,\\pi a^2`), *a* the radius of its contact face. The pressure is the pore pressure "
 		"of the paste, so it adds no friction (the effective-stress principle): the law's Coulomb terms see the "
 		"shells' and cores' force only.\n\n"
-		"**A bias by size.** The caps are a surface measure: at one overlap the smaller sphere loses the larger cap, "
-		"and a big particle's volume grows faster than its caps. Under one uniform compression a particle's strain "
-		"thus falls with its size: in a lattice of 2 and 3 mm spheres compressed alike, the small ones' pressure is "
-		"5.25 times the big ones' (tests/test_drainage.py, a check kept failing until the strain comes from the "
-		"particles' cells). Without drainage it shares a pressure unevenly among sizes; with it, it drives paste "
-		"from small particles to big ones.\n\n"
+		"**What is left of a bias by size.** The caps count the contacts a particle has, not the cell it fills: in a "
+		"random packing a big particle has more neighbours (in `quick`'s M1 barrels 6.2–9.7 against 5.0–7.9 for the "
+		"smallest third), so under one uniform compression the smallest third's strain is 0.74–0.87 of the largest "
+		"third's (bench/strain_bias.py, packings 1–3; 0.756 in pressure at `test`, tests/test_drainage.py, xfail), "
+		"where a Voronoi cell would give both the same; the strain's scatter among interior particles is 26–45 % "
+		"of its mean (29–49 % at the radical plane). In a lattice whose particles all have six neighbours both "
+		"sizes get one pressure (tests/test_drainage.py).\n\n"
 		"**Drainage** (``permeabilityFactor`` > 0; off by default). The pressure is the paste's pore pressure, and "
 		"the paste can flow through the grains down its gradient while they stand (liquid-phase migration, the "
 		"self-filtration of a mix squeezed through a narrow outlet). Between two particles whose shells overlap, "
@@ -120,8 +137,12 @@ public:
 		":math:`\\tau_0` and :math:`\\mu_p` the contact's; the pressures are those of the step's own caps (the state "
 		"after every earlier transfer). A step moves :math:`Q\\Delta t` but never more than "
 		"half of the volume that would bring the two pressures to the yield gradient's difference, divided by the "
-		"larger number of draining contacts of the two (the explicit exchange stays stable at any permeability), "
-		"and a particle keeps ``residualShell`` of the shell it had when the drainage started (its mass then no less "
+		"larger number of draining contacts of the two, so that the explicit exchange stays stable at any "
+		"permeability. That volume follows from how a transfer moves the two pressures: the giver's sphere shrinks, so its caps "
+		"with all its contacts shrink, but the one with the taker grows as the taker does, and it holds less "
+		"concrete; the taker the reverse (the caps' derivatives by the radii, summed as the law visits the "
+		"contacts). A transfer that would not narrow the difference is held by Darcy's rate alone. "
+		"A particle keeps ``residualShell`` of the shell it had when the drainage started (its mass then no less "
 		"than :math:`((R+0.1W)/(R+W))^3`, about 0.4 for `quick`'s smallest grains at the default: the time step, set "
 		"at the start for the lightest particle, then has :math:`\\omega\\Delta t` 1.6 times larger, within the "
 		"scheme's limit of 2 up to about 25 core contacts at the default safety 0.4). The paste moves as "
@@ -134,11 +155,11 @@ public:
 		"contact's creation. When a sphere's growth since its bound was made plus its displacement reach 0.9 of the "
 		"bound's ``sweepLength``, the collider is asked to run (``Scene.doSort``): YADE's collider watches "
 		"displacements only. Only particle–particle contacts pass paste: walls "
-		"hold it. **Not yet usable in a column** (docs/contact-law.md): the caps' strain gives a small particle a "
-		"larger strain than a big one under the same compression (5.25 times in a uniformly compressed lattice of "
-		"2 and 3 mm spheres, tests/test_drainage.py, xfail), so the paste flows from small particles to big ones "
-		"without end: in a `quick` 15 mm extrusion one particle grew to 4.6 times its radius within 2.1 s. A pore "
-		"pressure needs the particles' cell volumes. Departure from the paper (whose particles carry their paste for ever); Kozeny–Carman and the "
+		"hold it. **Not yet shown usable in a column** (docs/contact-law.md): with the caps cut at the radical plane "
+		"(until 2026-12-18) a small particle took a larger strain than a big one under the same compression (5.25 "
+		"times in a lattice of 2 and 3 mm spheres), and in a `quick` 15 mm extrusion one particle grew to 4.6 times "
+		"its radius within 2.1 s as the paste flowed from small particles to big ones; the ratio plane removes that "
+		"bias, and no column has run with it yet. Departure from the paper (whose particles carry their paste for ever); Kozeny–Carman and the "
 		"yield gradient as in the filtration of fresh concrete and mortars (Perrot, Rangeard, Mélinge, Estellé & Lanos, "
 		"*Extrusion criterion for firm cement-based materials*, Appl. Rheol. 19 (2009) 53042: the liquid phase "
 		"migrating through the granular skeleton under the extrusion pressure).\n\n"
@@ -235,9 +256,8 @@ void HcssIncompressibility::beginStep(Scene* scene) const
 	if (measured)
 		for (size_t i = 0; i < n; i++)
 			if (volume[i] > 0) self.pressure[i] = pressureAt((lost[i] - self.referenceLoss[i]) / volume[i], modulusCap[i]);
-	capsBy.resize(threads());
-	wallCapBy.resize(threads());
-	for (auto* sums : { &capsBy, &wallCapBy })
+	for (auto* sums : { &capsBy, &wallCapBy, &capRateBy, &wallCapRateBy }) sums->resize(threads());
+	for (auto* sums : { &capsBy, &wallCapBy, &capRateBy, &wallCapRateBy })
 		for (auto& v : *sums)
 			v.assign(n, 0);
 	sumsStep = scene->iter;
@@ -252,15 +272,17 @@ void HcssIncompressibility::addForces(const HcssKinematics& k, const HcssPhys&, 
 	const auto   n  = static_cast<Body::id_t>(radius.size());
 	const Real   r1 = k.id1 < n ? radius[k.id1] : 0, r2 = k.id2 < n ? radius[k.id2] : 0;
 	const Real   h  = k.overlap;
-	auto         cap = [](Real c, Real r) { return Mathr::PI * c * c * (3 * r - c) / 3; };
 	Real         face2, p;
-	if (r1 > 0 && r2 > 0) { // the caps cut at the radical plane, x1 from centre 1
-		Real d, x1;
+	if (r1 > 0 && r2 > 0) { // the face at the radical plane, x1 from centre 1; the caps at the radii's ratio plane
+		Real d, x1, c1, c2, cap1ByR1, cap1ByR2, cap2ByR2, cap2ByR1;
 		radicalPlane(r1, r2, h, d, x1);
-		const Real c1 = r1 - x1, c2 = math::min(math::max(r2 - (d - x1), Real(0)), 2 * r2);
-		auto& caps = capsBy[thread()];
-		caps[k.id1] += cap(c1, r1);
-		caps[k.id2] += cap(c2, r2);
+		ratioCaps(r1, r2, d, c1, c2, cap1ByR1, cap1ByR2, cap2ByR2, cap2ByR1);
+		auto& caps  = capsBy[thread()];
+		auto& rates = capRateBy[thread()];
+		caps[k.id1] += capVolume(c1, r1);
+		caps[k.id2] += capVolume(c2, r2);
+		rates[k.id1] += cap1ByR1;
+		rates[k.id2] += cap2ByR2;
 		face2 = r1 * r1 - x1 * x1;
 		p     = Real(0.5) * (pressure[k.id1] + pressure[k.id2]);
 	} else if (r1 > 0 || r2 > 0) { // a wall: the cap of height h; a facet mesh gives a contact per facet touched, so
@@ -268,7 +290,10 @@ void HcssIncompressibility::addForces(const HcssKinematics& k, const HcssPhys&, 
 		const Body::id_t id = r1 > 0 ? k.id1 : k.id2;
 		const Real       r  = math::max(r1, r2), c = math::min(h, 2 * r);
 		Real& deepest = wallCapBy[thread()][id];
-		deepest       = math::max(deepest, cap(c, r));
+		if (capVolume(c, r) > deepest) {
+			deepest                         = capVolume(c, r);
+			wallCapRateBy[thread()][id] = c < 2 * r ? capByHeight(c, r) + capByRadius(c) : 0; // c = r - distance
+		}
 		face2 = c * (2 * r - c);
 		p     = pressure[id];
 	} else {
@@ -286,19 +311,46 @@ Real HcssIncompressibility::tangentAt(Real strain, Real cap) const
 	return strain <= capped ? p0 * air / ((air - strain) * (air - strain)) : cap;
 }
 
-std::vector<Real> HcssIncompressibility::lostVolumes(size_t n) const
+std::vector<Real> HcssIncompressibility::lostVolumes(size_t n, std::vector<Real>* rates) const
 {
 	std::vector<Real> lost(n, 0);
-	for (const auto& caps : capsBy)
-		for (size_t i = 0; i < n && i < caps.size(); i++)
-			lost[i] += caps[i];
+	if (rates) rates->assign(n, 0);
+	for (size_t t = 0; t < capsBy.size(); t++)
+		for (size_t i = 0; i < n && i < capsBy[t].size(); i++) {
+			lost[i] += capsBy[t][i];
+			if (rates) (*rates)[i] += capRateBy[t][i];
+		}
 	for (size_t i = 0; i < n; i++) {
-		Real deepest = 0;
-		for (const auto& caps : wallCapBy)
-			if (i < caps.size()) deepest = math::max(deepest, caps[i]);
+		Real deepest = 0, rate = 0;
+		for (size_t t = 0; t < wallCapBy.size(); t++)
+			if (i < wallCapBy[t].size() && wallCapBy[t][i] > deepest) {
+				deepest = wallCapBy[t][i];
+				rate    = wallCapRateBy[t][i];
+			}
 		lost[i] += deepest;
+		if (rates) (*rates)[i] += rate;
 	}
 	return lost;
+}
+
+void HcssIncompressibility::ratioCaps(Real r1, Real r2, Real d, Real& c1, Real& c2, Real& cap1ByR1, Real& cap1ByR2, Real& cap2ByR2, Real& cap2ByR1)
+{
+	// c_i = r_i (1 - d/R), R = r1 + r2: a uniform compression takes the same fraction of both spheres
+	const Real R = r1 + r2, s = 1 - d / R;
+	auto       side = [&](Real ri, Real& c, Real& byOwn, Real& byOther) {
+                c = ri * s;
+                if (c <= 0 || c >= 2 * ri) { // not overlapping, or the whole sphere: clamped, no slope
+                        c       = math::min(math::max(c, Real(0)), 2 * ri);
+                        byOwn   = 0;
+                        byOther = 0;
+                        return;
+                }
+                const Real byHeight = capByHeight(c, ri);
+                byOwn               = byHeight * (s + ri * d / (R * R)) + capByRadius(c);
+                byOther             = byHeight * ri * d / (R * R);
+	};
+	side(r1, c1, cap1ByR1, cap1ByR2);
+	side(r2, c2, cap2ByR2, cap2ByR1);
 }
 
 void HcssIncompressibility::radicalPlane(Real r1, Real r2, Real h, Real& d, Real& x1)
@@ -365,16 +417,25 @@ void HcssIncompressibility::endStep(Scene* scene) const
 	auto grainFraction = [&](size_t i) {
 		return math::min(math::max(sphereVolume(coreRadii[i]) / volume[i], Real(1e-3)), Real(0.95));
 	};
-	const std::vector<Real> lost = lostVolumes(n); // this step's caps, as the next step's beginStep will sum them
+	std::vector<Real>       rates;
+	const std::vector<Real> lost = lostVolumes(n, &rates); // this step's caps, as the next step's beginStep will sum them
 	// the pressures of the state now: pressure[] is a step behind and misses the last step's transfers, which
 	// would let two steps in a row take the same excess and overshoot the yield gradient
-	std::vector<Real> now(n, 0), stiffness(n, 0); // [Pa], dp/dV [Pa/m3]
+	std::vector<Real> now(n, 0), strain(n, 0), tangent(n, 0); // [Pa], [-], [Pa]
 	for (size_t i = 0; i < n; i++)
 		if (volume[i] > 0) {
-			const Real strain = (lost[i] - referenceLoss[i]) / volume[i];
-			now[i]       = pressureAt(strain, modulusCap[i]);
-			stiffness[i] = tangentAt(strain, modulusCap[i]) / volume[i];
+			strain[i]  = (lost[i] - referenceLoss[i]) / volume[i];
+			now[i]     = pressureAt(strain[i], modulusCap[i]);
+			tangent[i] = tangentAt(strain[i], modulusCap[i]);
 		}
+	auto shell = [](Real r) { return 4 * Mathr::PI * r * r; }; // dV/dr of a sphere [m2]
+	// how fast moving paste from g to t lowers p_g - p_t [Pa/m3]: the giver's sphere shrinks (its caps with all its
+	// contacts shrink, the one with t grows as t does) and holds less concrete; the taker the reverse
+	auto relief = [&](Body::id_t g, Body::id_t t, Real gByT, Real tByG) {
+		const Real giver = (-rates[g] / shell(radius[g]) + gByT / shell(radius[t]) + strain[g]) / volume[g];
+		const Real taker = (rates[t] / shell(radius[t]) - tByG / shell(radius[g]) - strain[t]) / volume[t];
+		return tangent[t] * taker - tangent[g] * giver;
+	};
 	struct Transfer {
 		Body::id_t from, to;
 		Real       volume, ceiling;
@@ -397,8 +458,12 @@ void HcssIncompressibility::endStep(Scene* scene) const
 		const Real q = darcyFlux(face, dp, d, phi, diameter, phys->dynamicYieldStress, phys->plasticViscosity);
 		if (q <= 0) continue;
 		const Real yieldDrop = yieldGradient(phi, diameter, phys->dynamicYieldStress) * d;
-		const Real both    = stiffness[id1] + stiffness[id2];
-		const Real ceiling = both > 0 ? (math::abs(dp) - yieldDrop) / both : q * dt;
+		Real       c1, c2, cap1ByR1, cap1ByR2, cap2ByR2, cap2ByR1;
+		ratioCaps(r1, r2, d, c1, c2, cap1ByR1, cap1ByR2, cap2ByR2, cap2ByR1);
+		const Real rate    = dp > 0 ? relief(id1, id2, cap1ByR2, cap2ByR1) : relief(id2, id1, cap2ByR1, cap1ByR2);
+		// the volume that would bring the pair to the yield gradient's difference; none known if the transfer does
+		// not relieve the pair (then Darcy alone)
+		const Real ceiling = rate > 0 ? (math::abs(dp) - yieldDrop) / rate : q * dt;
 		transfers.push_back(dp > 0 ? Transfer { id1, id2, q * dt, ceiling } : Transfer { id2, id1, q * dt, ceiling });
 		draining[id1]++;
 		draining[id2]++;

@@ -212,7 +212,7 @@ def run(omega, handle, watchdog=None, effects=None, checkpoint=None):
     filament = filament_geometry(omega, c.ids)
     drained = sum(getattr(e, "drainedVolume", 0.0) for e in catalogue.law_of(omega).effects)  # 0 with the drainage off
     return {
-        "drained_paste_m3": float(drained),
+        "drained_paste_m3": float(drained), "shell_over_start_quantiles": drained_shells(omega, c.ids),
         "outlet_diameter_m": handle.outlet_diameter,
         "ratio_a": handle.outlet_diameter / (D_MAX_MM * 1e-3),
         "time_s": t.tolist(), "piston_force_N": force.tolist(), "extruded_mass_kg": extruded.tolist(),
@@ -225,6 +225,21 @@ def run(omega, handle, watchdog=None, effects=None, checkpoint=None):
         "max_inertial_number": inertial, "density_scaling": c.density_scaling,
         "time_step_s": omega.dt, "wall_time_s": checkpoint.finish(handle),
     }
+
+
+SHELL_QUANTILES = (0.0, 0.05, 0.5, 0.95, 1.0)
+
+
+def drained_shells(omega, ids):
+    """The particles' shells over their shells when the drainage started, at SHELL_QUANTILES (min, 5 %, median,
+    95 %, max): whether the paste spread evenly or gathered in a few particles. [] without drainage."""
+    from .. import effects
+    starts = [getattr(e, "startShells", []) for e in effects.law_of(omega).effects]
+    starts = next((s for s in starts if len(s)), [])
+    if not starts:
+        return []
+    ratios = [omega.bodies[i].material.shellThickness / starts[i] for i in ids if i < len(starts) and starts[i] > 0]
+    return np.quantile(ratios, SHELL_QUANTILES).tolist() if ratios else []
 
 
 def column_volume(z, outlet_diameter):
