@@ -1,8 +1,9 @@
 """The campaign runner: parallel jobs, resumed reruns, failures reported, nothing half-written."""
+import json
 import os
 import time
 
-from extrudem import campaign
+from extrudem import campaign, runtime
 
 PY = "/usr/bin/python3"
 WRITE = ("import os, sys, time, pathlib; from extrudem import results; time.sleep(float(sys.argv[2]));"
@@ -48,6 +49,40 @@ def test_a_result_without_its_arguments_is_not_taken_as_done(tmp_path):
     (tmp_path / "legacy" / "r.json").write_text("{}")  # made before job.json, by whatever arguments
     assert not j.done()
     assert campaign.run([j], env=dict(os.environ), progress=None)[0].status == "done" and j.done()
+
+
+def test_a_run_made_by_other_code_is_reused_and_said_so_and_run_again_when_asked(tmp_path):
+    j = job(tmp_path, "old", 0.0)
+    assert campaign.run([j], env=dict(os.environ), progress=None)[0].status == "done"
+    assert j.made_with() == runtime.code_version() and not j.stale()
+    (tmp_path / "old" / campaign.CODE_RECORD).write_text("0123456789abcdef\n")  # as if the sources changed since
+    said = []
+    assert campaign.run([j], env=dict(os.environ), progress=said.append)[0].status == "skipped"
+    assert j.stale() and any("1 finished run(s) were made by other code" in line for line in said), said
+    first = json.loads((tmp_path / "old" / "r.json").read_text())["pid"]
+    assert campaign.run([j], env=dict(os.environ), progress=None, rerun_stale=True)[0].status == "done"
+    assert not j.stale() and json.loads((tmp_path / "old" / "r.json").read_text())["pid"] != first
+
+
+def test_the_code_version_follows_the_sources_and_nothing_else(tmp_path, monkeypatch):
+    for f in ("pkg/extrudem/effects/A.cpp", "pkg/extrudem/A.hpp", "py/extrudem/b.py", "scenarios/c.py", "build/x.so"):
+        (tmp_path / f).parent.mkdir(parents=True, exist_ok=True)
+        (tmp_path / f).write_text(f)
+    monkeypatch.setattr(runtime, "ROOT", tmp_path)
+
+    def version():
+        runtime.code_version.cache_clear()
+        return runtime.code_version()
+    try:
+        v = version()
+        (tmp_path / "build/x.so").write_text("rebuilt")  # the built library's bytes differ between clones
+        assert version() == v
+        for f in ("pkg/extrudem/effects/A.cpp", "pkg/extrudem/A.hpp", "py/extrudem/b.py", "scenarios/c.py"):
+            (tmp_path / f).write_text(f + " changed")
+            assert version() != v, f
+            v = version()
+    finally:
+        runtime.code_version.cache_clear()
 
 
 def test_a_crashing_job_is_reported_and_leaves_no_result(tmp_path):

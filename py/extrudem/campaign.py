@@ -25,11 +25,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from . import runtime
-from .results import write_json
+from .results import write_atomic, write_json
 from .validate import require
 
 
 JOB_RECORD = "job.json"
+CODE_RECORD = "code.txt"  # runtime.code_version() of the code that made the job's result
 FOLDER_OPTIONS = ("--out", "--packings")  # a job's folders, which may move with its runs
 
 
@@ -55,6 +56,15 @@ class Job:
 
     def done(self):
         return (Path(self.out) / self.result).is_file() and self.made_by() == self.key()
+
+    def made_with(self):
+        """The code version recorded in the job's folder (None: no record, a run older than the record)."""
+        record = Path(self.out) / CODE_RECORD
+        return record.read_text().strip() if record.is_file() else None
+
+    def stale(self):
+        """Done, but made by other code than this checkout's (or before the code was recorded)."""
+        return self.done() and self.made_with() != runtime.code_version()
 
 
 @dataclass
@@ -89,12 +99,14 @@ def run_job(job, env=None, timeout=None):
 
 
 def _start(job):
-    """Record the job's arguments in its folder; a result or checkpoint made with others is removed first."""
+    """Record the job's arguments and code version in its folder; a result or checkpoint made with other arguments
+    or by other code is removed first."""
     out = Path(job.out)
-    if job.made_by() != job.key():
+    if job.made_by() != job.key() or job.made_with() != runtime.code_version():
         for f in [out / job.result] + sorted(out.glob("checkpoint*")):  # extrudem.checkpoint's files
             f.unlink(missing_ok=True)
     write_json(out / JOB_RECORD, job.key())
+    write_atomic(out / CODE_RECORD, runtime.code_version() + "\n")
 
 
 def _run_locked(job, env, timeout):
@@ -114,13 +126,26 @@ def _run_locked(job, env, timeout):
     return Outcome(job, "failed", seconds, f"{job.name}: exit {rc}, no {job.result}; end of {job.out}/log.txt:\n{tail}")
 
 
-def run(jobs, workers=2, env=None, timeout=None, progress=print, scheduler=None):
+def run(jobs, workers=2, env=None, timeout=None, progress=print, scheduler=None, rerun_stale=None):
     """Run ``jobs``, ``workers`` processes at a time or on the Dask cluster at ``scheduler``; returns the
     outcomes in the jobs' order. ``progress`` gets a line per finished job; a terminal also shows a bar with
-    the runs done, running and failed and the time left."""
+    the runs done, running and failed and the time left. A finished job is reused, also one made by other code
+    than this checkout's (``Job.stale``: the plugin's, Python's or the scenarios' sources changed since), which
+    ``progress`` is told of; with ``rerun_stale`` (default: $EXTRUDEM_RERUN_STALE = 1) those run again."""
     require("workers", workers, workers >= 1, ">= 1")
     names = [j.name for j in jobs]
     require("jobs", names, len(set(names)) == len(names), "uniquely named")
+    if rerun_stale is None:
+        rerun_stale = os.environ.get("EXTRUDEM_RERUN_STALE") == "1"
+    stale = [j for j in jobs if j.stale()]
+    if stale and rerun_stale:
+        for j in stale:  # their results go; _start clears their checkpoints as it records the new code
+            (Path(j.out) / j.result).unlink(missing_ok=True)
+    if stale and progress:
+        progress(f"[campaign] {len(stale)} finished run(s) were made by other code than this checkout's (the plugin's, "
+                 f"Python's or the scenarios' sources have changed since, or the run predates the record), e.g. "
+                 f"{stale[0].out}: " + ("running them again (--rerun-stale)" if rerun_stale else
+                                        "reused as they are; --rerun-stale (or EXTRUDEM_RERUN_STALE=1) runs them again"))
     scheduler = scheduler or os.environ.get("EXTRUDEM_SCHEDULER") or None
     if scheduler:
         return _run_dask(jobs, scheduler, env, timeout, progress)

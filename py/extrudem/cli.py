@@ -201,7 +201,10 @@ def _print_plan(command, rows, args, then=""):
     from .study import CALIBRATION_ESTIMATE_S
     estimates = {"calibration": CALIBRATION_ESTIMATE_S[args.preset]} | {
         name: e.estimate_s[args.preset] for name, e in REGISTRY.items()}
-    todo = [j for j, state in rows if state != "done"]
+    rerun = os.environ.get("EXTRUDEM_RERUN_STALE") == "1"
+    rows = [(j, ("to run: other code" if rerun else "done by other code") if state == "done" and j.stale() else state)
+            for j, state in rows]
+    todo = [j for j, state in rows if not state.startswith("done")]
     minutes = sum(j.estimate for j in todo) / 60
     wall = "on the Dask cluster's workers" if args.scheduler else f"about {minutes / args.workers:.1f} min with " \
                                                                   f"{args.workers} at once"
@@ -245,6 +248,9 @@ def _campaign_options(s):
                         "none: --workers local processes). See docs/cluster.md")
     s.add_argument("--dry-run", action="store_true", help="list the runs it would make, which are done, and their "
                                                           "estimated time; run nothing")
+    s.add_argument("--rerun-stale", action="store_true",
+                   help="run again the finished runs that other code made (the plugin's, Python's or the scenarios' "
+                        "sources changed since); by default they are reused and counted (also $EXTRUDEM_RERUN_STALE=1)")
 
 
 def _preset(s, default="quick"):
@@ -390,6 +396,8 @@ def main(argv=None):
     from .campaign import CampaignError
     from .results import FolderBusy
     args = build_parser().parse_args(argv)
+    if getattr(args, "rerun_stale", False):  # every campaign of the command (extrudem.campaign.run) reads it
+        os.environ["EXTRUDEM_RERUN_STALE"] = "1"
     try:
         return args.func(args) or 0
     except (runtime.SetupError, ValueError, FolderBusy) as e:  # bad input, set-up, a busy folder: refused, one line

@@ -4,6 +4,8 @@
 plugin in this checkout's ``build/`` and writes ``build/env.sh``. This module runs it
 and reads that file, so Python code can start YADE processes with our classes loaded.
 """
+import functools
+import hashlib
 import os
 import subprocess
 from pathlib import Path
@@ -52,3 +54,16 @@ def yade_environment(base=None):
 def yade_command(*args):
     """argv that runs YADE with our plugin: Debian's python3 on YADE's own launcher."""
     return [PYTHON, read_env_file()["EXTRUDEM_YADE_BIN"], *map(str, args)]
+
+
+@functools.lru_cache(maxsize=None)
+def code_version():
+    """What this checkout's runs are made by: a short SHA-256 of YADE's version and every source file of the plugin
+    (``pkg/extrudem``), of ``py/extrudem`` and of ``scenarios``, by path and content (sources, not the built library,
+    whose bytes differ between clones of one commit; every extrudem command rebuilds the plugin from them first)."""
+    h = hashlib.sha256(YADE_VERSION.encode())
+    sources = [*(ROOT / "pkg" / "extrudem").rglob("*.[ch]pp"), *(ROOT / "py" / "extrudem").rglob("*.py"),
+               *(ROOT / "scenarios").glob("*.py")]
+    for f in sorted(sources):
+        h.update(f.relative_to(ROOT).as_posix().encode() + b"\0" + f.read_bytes())
+    return h.hexdigest()[:16]
