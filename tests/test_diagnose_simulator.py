@@ -133,3 +133,17 @@ def test_the_probes_span_each_physical_range_in_asinh_steps():
     import math
     u = [math.asinh(x / 250.0) for x in (0.0, 332.0, 1100.0, 3340.0, 1e4)]
     assert max(u[i + 1] - u[i] for i in range(4)) - min(u[i + 1] - u[i] for i in range(4)) < 0.01
+
+
+def test_the_command_that_adopts_the_claim_parses_and_carries_its_strength(diagnosed):
+    """What `extrudem diagnose` prints after a claim: the README's third command, with the strength it reported."""
+    from extrudem import cli
+    (hidden, null), _, root = diagnosed
+    assert diagnose.next_command(null, root / "null", "test", root / "null-d") is None
+    command = diagnose.next_command(hidden, root / "hidden", "test", root / "hidden-d").split()
+    assert command[:2] == ["./bin/extrudem", "compare"]
+    args = cli.build_parser().parse_args(command[1:])
+    assert args.command == "compare" and args.preset == "test" and args.data == str(root / "hidden")
+    name, value = args.effect[0].split("=")
+    assert name == "alpha" and float(value) == pytest.approx(hidden["strengths"][0], rel=1e-12)
+    assert args.runs == str(root / "hidden-d") and args.ledger == str(root / "hidden-d" / "ledger.csv")

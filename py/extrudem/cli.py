@@ -191,6 +191,9 @@ def cmd_diagnose(args):
     for v in s["versions"]:
         print(f"  {v['version']}: reduced chi2 {v['reduced_chi2']:.2f}, mean relative error "
               f"{v['mean_relative_error']:.1%}, {v['failing']} failing")
+    adopt = diagnose.next_command(s, args.data, args.preset, args.out)
+    if adopt:
+        print(f"to use it from now on (its version joins the ledger): {adopt}")
     print(f"report: {args.out}/diagnosis.html ({s['seconds']:.0f} s)")
     return 0
 

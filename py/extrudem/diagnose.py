@@ -80,6 +80,19 @@ def _round(x):
     return float(f"{x:.3g}")
 
 
+def next_command(summary, data_dir, preset, out):
+    """The command that adopts a diagnosis's claim, the third of the README's walk-through: the comparison with the
+    claimed effects at their fitted strengths, on the diagnosis's runs, its version added to the diagnosis's ledger.
+    None without a claim."""
+    if not summary["claimed"]:
+        return None
+    out = Path(out)
+    chosen = " ".join(f"--effect {e}={x:g}" for e, x in zip(summary["claimed"], summary["strengths"]))
+    return (f"./bin/extrudem compare --data {data_dir} --preset {preset} {chosen} "
+            f"--out {out.parent / ('with-' + '-'.join(summary['claimed']))} --extra-nozzles none --runs {out} "
+            f"--ledger {out / 'ledger.csv'}")
+
+
 def _grid(candidate, points):
     """(scale, origin, step, [u]) of a candidate's probe grid in u = asinh(x / scale), 0 (the base) left out."""
     scale = abs(candidate.default) or (candidate.high - candidate.low) / 10
