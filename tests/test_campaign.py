@@ -70,19 +70,26 @@ def test_the_code_version_follows_the_sources_and_nothing_else(tmp_path, monkeyp
         (tmp_path / f).write_text(f)
     monkeypatch.setattr(runtime, "ROOT", tmp_path)
 
-    def version():
-        runtime.code_version.cache_clear()
-        return runtime.code_version()
-    try:
-        v = version()
-        (tmp_path / "build/x.so").write_text("rebuilt")  # the built library's bytes differ between clones
-        assert version() == v
-        for f in ("pkg/extrudem/effects/A.cpp", "pkg/extrudem/A.hpp", "py/extrudem/b.py", "scenarios/c.py"):
-            (tmp_path / f).write_text(f + " changed")
-            assert version() != v, f
-            v = version()
-    finally:
-        runtime.code_version.cache_clear()
+    v = runtime.code_version()
+    (tmp_path / "build/x.so").write_text("rebuilt")  # the built library's bytes differ between clones
+    assert runtime.code_version() == v
+    for f in ("pkg/extrudem/effects/A.cpp", "pkg/extrudem/A.hpp", "py/extrudem/b.py", "scenarios/c.py"):
+        (tmp_path / f).write_text(f + " changed")
+        assert runtime.code_version() != v, f
+        v = runtime.code_version()
+
+
+def test_an_unfinished_run_of_other_code_keeps_its_checkpoint(tmp_path):
+    """A killed run resumed after an edit or a pull goes on from its checkpoint (extrudem.checkpoint records that
+    the result went through both codes); only other arguments clear it."""
+    j = job(tmp_path, "killed", 0.0)
+    assert campaign.run([j], env=dict(os.environ), progress=None)[0].status == "done"
+    (tmp_path / "killed" / "r.json").unlink()  # as if killed before its result
+    (tmp_path / "killed" / campaign.CODE_RECORD).write_text("0123456789abcdef\n")
+    (tmp_path / "killed" / "checkpoint.pickle").write_text("the killed run's checkpoint")
+    campaign._start(j)
+    assert (tmp_path / "killed" / "checkpoint.pickle").is_file()
+    assert j.made_with() == runtime.code_version()
 
 
 def test_a_crashing_job_is_reported_and_leaves_no_result(tmp_path):

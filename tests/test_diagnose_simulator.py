@@ -11,6 +11,7 @@ its range. Success: top-1 right and the hidden strength inside the fit's 68 % in
 """
 import csv
 import math
+import shlex
 
 import numpy as np
 import pytest
@@ -140,7 +141,7 @@ def test_the_command_that_adopts_the_claim_parses_and_carries_its_strength(diagn
     from extrudem import cli
     (hidden, null), _, root = diagnosed
     assert diagnose.next_command(null, root / "null", "test", root / "null-d") is None
-    command = diagnose.next_command(hidden, root / "hidden", "test", root / "hidden-d").split()
+    command = shlex.split(diagnose.next_command(hidden, root / "hidden", "test", root / "hidden-d"))
     assert command[:2] == ["./bin/extrudem", "compare"]
     args = cli.build_parser().parse_args(command[1:])
     assert args.command == "compare" and args.preset == "test" and args.data == str(root / "hidden")

@@ -62,9 +62,10 @@ class Job:
         record = Path(self.out) / CODE_RECORD
         return record.read_text().strip() if record.is_file() else None
 
-    def stale(self):
-        """Done, but made by other code than this checkout's (or before the code was recorded)."""
-        return self.done() and self.made_with() != runtime.code_version()
+    def stale(self, version=None):
+        """Done, but made by other code than ``version`` (default: this checkout's; or before the code was
+        recorded)."""
+        return self.done() and self.made_with() != (version or runtime.code_version())
 
 
 @dataclass
@@ -87,22 +88,26 @@ class CampaignError(RuntimeError):
 DIE_WITH_CAMPAIGN = ["setpriv", "--pdeathsig", "KILL", "--"] if shutil.which("setpriv") else []
 
 
-def run_job(job, env=None, timeout=None):
-    if job.done():
+def run_job(job, env=None, timeout=None, rerun_stale=False):
+    """Run one job unless it is done (``rerun_stale``: also when other code than this process's made it)."""
+    def finished():
+        return job.done() and not (rerun_stale and job.stale())
+    if finished():
         return Outcome(job, "skipped", 0.0)
     Path(job.out).mkdir(parents=True, exist_ok=True)
     with open(Path(job.out) / ".job.lock", "w") as lock:
         fcntl.flock(lock, fcntl.LOCK_EX)  # another campaign running this job: wait for it
-        if job.done():
+        if finished():
             return Outcome(job, "skipped", 0.0)
+        (Path(job.out) / job.result).unlink(missing_ok=True)  # a stale result asked to be made again
         return _run_locked(job, env, timeout)
 
 
 def _start(job):
     """Record the job's arguments and code version in its folder; a result or checkpoint made with other arguments
-    or by other code is removed first."""
+    is removed first (a checkpoint made by other code is resumed, and the result says so: extrudem.checkpoint)."""
     out = Path(job.out)
-    if job.made_by() != job.key() or job.made_with() != runtime.code_version():
+    if job.made_by() != job.key():
         for f in [out / job.result] + sorted(out.glob("checkpoint*")):  # extrudem.checkpoint's files
             f.unlink(missing_ok=True)
     write_json(out / JOB_RECORD, job.key())
@@ -137,10 +142,8 @@ def run(jobs, workers=2, env=None, timeout=None, progress=print, scheduler=None,
     require("jobs", names, len(set(names)) == len(names), "uniquely named")
     if rerun_stale is None:
         rerun_stale = os.environ.get("EXTRUDEM_RERUN_STALE") == "1"
-    stale = [j for j in jobs if j.stale()]
-    if stale and rerun_stale:
-        for j in stale:  # their results go; _start clears their checkpoints as it records the new code
-            (Path(j.out) / j.result).unlink(missing_ok=True)
+    version = runtime.code_version()
+    stale = [j for j in jobs if j.stale(version)]
     if stale and progress:
         progress(f"[campaign] {len(stale)} finished run(s) were made by other code than this checkout's (the plugin's, "
                  f"Python's or the scenarios' sources have changed since, or the run predates the record), e.g. "
@@ -148,20 +151,21 @@ def run(jobs, workers=2, env=None, timeout=None, progress=print, scheduler=None,
                                         "reused as they are; --rerun-stale (or EXTRUDEM_RERUN_STALE=1) runs them again"))
     scheduler = scheduler or os.environ.get("EXTRUDEM_SCHEDULER") or None
     if scheduler:
-        return _run_dask(jobs, scheduler, env, timeout, progress)
+        return _run_dask(jobs, scheduler, env, timeout, progress, rerun_stale)
     with ThreadPoolExecutor(max_workers=workers) as pool:
-        futures = {pool.submit(run_job, j, env, timeout): k for k, j in enumerate(jobs)}
+        futures = {pool.submit(run_job, j, env, timeout, rerun_stale): k for k, j in enumerate(jobs)}
         return _collect(jobs, futures, as_completed(futures), workers, progress)
 
 
-def _pinned(job, env, timeout):
-    """A Dask task: one YADE run at one OpenMP thread, in the worker's own environment unless given one."""
+def _pinned(job, env, timeout, rerun_stale=False):
+    """A Dask task: one YADE run at one OpenMP thread, in the worker's own environment unless given one (a stale
+    result is judged by the worker's own checkout, the code that would make it again)."""
     env = dict(env if env is not None else runtime.yade_environment())
     env["OMP_NUM_THREADS"] = "1"
-    return run_job(job, env, timeout)
+    return run_job(job, env, timeout, rerun_stale)
 
 
-def _run_dask(jobs, address, env, timeout, progress):
+def _run_dask(jobs, address, env, timeout, progress, rerun_stale=False):
     from distributed import Client
     from distributed import as_completed as finished
     with Client(address, set_as_default=False) as client:
@@ -170,7 +174,7 @@ def _run_dask(jobs, address, env, timeout, progress):
             progress(f"[campaign] Dask scheduler {address}: {len(client.nthreads())} worker(s), {slots} run(s) at "
                      f"once; dashboard {_dashboard(client)}")
         tag = uuid.uuid4().hex[:8]  # a task of this campaign, not one of another campaign's with the same name
-        futures = {client.submit(_pinned, j, env, timeout, key=f"extrudem-{tag}-{k}", pure=False): k
+        futures = {client.submit(_pinned, j, env, timeout, rerun_stale, key=f"extrudem-{tag}-{k}", pure=False): k
                    for k, j in enumerate(jobs)}
         return _collect(jobs, futures, finished(list(futures), loop=client.loop), max(slots, 1), progress)
 

@@ -399,7 +399,8 @@ def main(argv=None):
     from .campaign import CampaignError
     from .results import FolderBusy
     args = build_parser().parse_args(argv)
-    if getattr(args, "rerun_stale", False):  # every campaign of the command (extrudem.campaign.run) reads it
+    before = os.environ.get("EXTRUDEM_RERUN_STALE")
+    if getattr(args, "rerun_stale", False):  # every campaign of this command (extrudem.campaign.run) reads it
         os.environ["EXTRUDEM_RERUN_STALE"] = "1"
     try:
         return args.func(args) or 0
@@ -409,6 +410,11 @@ def main(argv=None):
     except CampaignError as e:  # runs failed (the others finished and are kept): each job with its log's end
         print(f"extrudem {args.command}: {e}", file=sys.stderr)
         return 1
+    finally:  # for this command only, not for a later call in the same process
+        if before is None:
+            os.environ.pop("EXTRUDEM_RERUN_STALE", None)
+        else:
+            os.environ["EXTRUDEM_RERUN_STALE"] = before
 
 
 if __name__ == "__main__":

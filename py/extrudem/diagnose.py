@@ -26,6 +26,7 @@ versions with their error plot, and ``diagnosis.html`` / ``diagnosis.json``.
 """
 import html
 import math
+import shlex
 import shutil
 import tempfile
 import time
@@ -87,10 +88,10 @@ def next_command(summary, data_dir, preset, out):
     if not summary["claimed"]:
         return None
     out = Path(out)
-    chosen = " ".join(f"--effect {e}={x:g}" for e, x in zip(summary["claimed"], summary["strengths"]))
-    return (f"./bin/extrudem compare --data {data_dir} --preset {preset} {chosen} "
-            f"--out {out.parent / ('with-' + '-'.join(summary['claimed']))} --extra-nozzles none --runs {out} "
-            f"--ledger {out / 'ledger.csv'}")
+    chosen = [a for e, x in zip(summary["claimed"], summary["strengths"]) for a in ("--effect", f"{e}={x:g}")]
+    return shlex.join(["./bin/extrudem", "compare", "--data", str(data_dir), "--preset", preset, *chosen,
+                       "--out", str(out.parent / ("with-" + "-".join(summary["claimed"]))), "--extra-nozzles", "none",
+                       "--runs", str(out), "--ledger", str(out / "ledger.csv")])
 
 
 def _grid(candidate, points):

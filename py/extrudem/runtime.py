@@ -4,7 +4,6 @@
 plugin in this checkout's ``build/`` and writes ``build/env.sh``. This module runs it
 and reads that file, so Python code can start YADE processes with our classes loaded.
 """
-import functools
 import hashlib
 import os
 import subprocess
@@ -56,11 +55,11 @@ def yade_command(*args):
     return [PYTHON, read_env_file()["EXTRUDEM_YADE_BIN"], *map(str, args)]
 
 
-@functools.lru_cache(maxsize=None)
 def code_version():
     """What this checkout's runs are made by: a short SHA-256 of YADE's version and every source file of the plugin
     (``pkg/extrudem``), of ``py/extrudem`` and of ``scenarios``, by path and content (sources, not the built library,
-    whose bytes differ between clones of one commit; every extrudem command rebuilds the plugin from them first)."""
+    whose bytes differ between clones of one commit; every extrudem command rebuilds the plugin from them first).
+    Computed anew at every call (a few ms): a long campaign sees an edit or a pull made while it runs."""
     h = hashlib.sha256(YADE_VERSION.encode())
     sources = [*(ROOT / "pkg" / "extrudem").rglob("*.[ch]pp"), *(ROOT / "py" / "extrudem").rglob("*.py"),
                *(ROOT / "scenarios").glob("*.py")]

@@ -35,6 +35,8 @@ class HcssIncompressibility : public HcssEffect {
 	mutable std::vector<Real>              radiusAtBound;
 	mutable std::vector<int>               boundIter;
 	mutable std::vector<Real>              residualShells; // per body: the thinnest shell [m] drainage leaves
+	//! the most of its drainable paste a giver may pass in one step along a contact that the transfer does not relieve
+	static constexpr Real                  unrelievedShare = 0.01;
 	void                                   prepareDrainage(Scene* scene) const;
 	//! Per body, the caps' volume [m3] summed over the threads' sums of the step (walls: the deepest cap); with
 	//! ``rates``, also their derivative by the body's own radius [m2].
@@ -141,7 +143,9 @@ public:
 		"permeability. That volume follows from how a transfer moves the two pressures: the giver's sphere shrinks, so its caps "
 		"with all its contacts shrink, but the one with the taker grows as the taker does, and it holds less "
 		"concrete; the taker the reverse (the caps' derivatives by the radii, summed as the law visits the "
-		"contacts). A transfer that would not narrow the difference is held by Darcy's rate alone. "
+		"contacts). A transfer that would not narrow the difference (a big particle giving to a small one can raise "
+		"its own strain: the small one's caps grow faster) moves Darcy's volume, but at most 1 % of the giver's "
+		"drainable paste (above its floor, below) per contact and step. "
 		"A particle keeps ``residualShell`` of the shell it had when the drainage started (its mass then no less "
 		"than :math:`((R+0.1W)/(R+W))^3`, about 0.4 for `quick`'s smallest grains at the default: the time step, set "
 		"at the start for the lightest particle, then has :math:`\\omega\\Delta t` 1.6 times larger, within the "
@@ -461,9 +465,11 @@ void HcssIncompressibility::endStep(Scene* scene) const
 		Real       c1, c2, cap1ByR1, cap1ByR2, cap2ByR2, cap2ByR1;
 		ratioCaps(r1, r2, d, c1, c2, cap1ByR1, cap1ByR2, cap2ByR2, cap2ByR1);
 		const Real rate    = dp > 0 ? relief(id1, id2, cap1ByR2, cap2ByR1) : relief(id2, id1, cap2ByR1, cap1ByR2);
-		// the volume that would bring the pair to the yield gradient's difference; none known if the transfer does
-		// not relieve the pair (then Darcy alone)
-		const Real ceiling = rate > 0 ? (math::abs(dp) - yieldDrop) / rate : q * dt;
+		// the volume that would bring the pair to the yield gradient's difference; none if the transfer does not
+		// relieve the pair: then Darcy's volume, but never more than a step's share of the giver's drainable paste
+		const Body::id_t g         = dp > 0 ? id1 : id2;
+		const Real       drainable = math::max(sphereVolume(radius[g]) - sphereVolume(coreRadii[g] + residualShells[g]), Real(0));
+		const Real       ceiling   = rate > 0 ? (math::abs(dp) - yieldDrop) / rate : math::min(q * dt, unrelievedShare * drainable);
 		transfers.push_back(dp > 0 ? Transfer { id1, id2, q * dt, ceiling } : Transfer { id2, id1, q * dt, ceiling });
 		draining[id1]++;
 		draining[id2]++;
