@@ -141,6 +141,10 @@ def test_the_command_that_adopts_the_claim_parses_and_carries_its_strength(diagn
     from extrudem import cli
     (hidden, null), _, root = diagnosed
     assert diagnose.next_command(null, root / "null", "test", root / "null-d") is None
+    tried = shlex.split(diagnose.next_command(null, root / "null", "test", root / "null-d", best=True))
+    best = null["candidates"][0]
+    name, value = tried[tried.index("--effect") + 1].split("=")
+    assert name == best["effects"][0] and float(value) == pytest.approx(best["strengths"][0], rel=5e-3)
     command = shlex.split(diagnose.next_command(hidden, root / "hidden", "test", root / "hidden-d"))
     assert command[:2] == ["./bin/extrudem", "compare"]
     args = cli.build_parser().parse_args(command[1:])

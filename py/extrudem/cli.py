@@ -194,6 +194,9 @@ def cmd_diagnose(args):
     adopt = diagnose.next_command(s, args.data, args.preset, args.out)
     if adopt:
         print(f"to use it from now on (its version joins the ledger): {adopt}")
+    elif diagnose.next_command(s, args.data, args.preset, args.out, best=True):
+        print("to try the best candidate anyway (not claimed; its version joins the ledger): "
+              + diagnose.next_command(s, args.data, args.preset, args.out, best=True))
     print(f"report: {args.out}/diagnosis.html ({s['seconds']:.0f} s)")
     return 0
 

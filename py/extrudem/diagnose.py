@@ -81,16 +81,21 @@ def _round(x):
     return float(f"{x:.3g}")
 
 
-def next_command(summary, data_dir, preset, out):
+def next_command(summary, data_dir, preset, out, best=False):
     """The command that adopts a diagnosis's claim, the third of the README's walk-through: the comparison with the
     claimed effects at their fitted strengths, on the diagnosis's runs, its version added to the diagnosis's ledger.
-    None without a claim."""
-    if not summary["claimed"]:
+    Without a claim None, or with ``best`` the same for the best single candidate (by BIC) at its fitted strength,
+    for a user who wants to see it anyway."""
+    if summary["claimed"]:
+        names, strengths = summary["claimed"], summary["strengths"]
+    elif best and summary["candidates"]:
+        names, strengths = summary["candidates"][0]["effects"], summary["candidates"][0]["strengths"]
+    else:
         return None
     out = Path(out)
-    chosen = [a for e, x in zip(summary["claimed"], summary["strengths"]) for a in ("--effect", f"{e}={x:g}")]
+    chosen = [a for e, x in zip(names, strengths) for a in ("--effect", f"{e}={_round(x):g}")]
     return shlex.join(["./bin/extrudem", "compare", "--data", str(data_dir), "--preset", preset, *chosen,
-                       "--out", str(out.parent / ("with-" + "-".join(summary["claimed"]))), "--extra-nozzles", "none",
+                       "--out", str(out.parent / ("with-" + "-".join(names))), "--extra-nozzles", "none",
                        "--runs", str(out), "--ledger", str(out / "ledger.csv")])
 
 
