@@ -359,7 +359,8 @@ def _fit_row(f):
     return {"effects": list(f.effects), "strengths": list(f.strengths), "interval": list(f.interval),
             "interval95": list(f.interval95), "span": list(f.span), "deviance": f.deviance,
             "delta_deviance": f.delta_deviance, "chi2": f.chi2, "p_value": f.p_value(), "bic": f.bic, "aic": f.aic,
-            "reduced_chi2": f.reduced_chi2}
+            "reduced_chi2": f.reduced_chi2, "inflation": f.inflation,
+            "reference_dof": f.reference_dof if math.isfinite(f.reference_dof) else None}
 
 
 PAGE = """<!DOCTYPE html>
