@@ -48,3 +48,11 @@ def test_scenario_runs_from_a_batch_table_and_a_rerun_resumes(tmp_path):
                            env=runtime.yade_environment(), capture_output=True, text=True, timeout=600)
     assert again.returncode == 0 and "nothing to do" in again.stdout
     assert result.stat().st_mtime_ns == stamp
+
+
+def test_the_test_command_runs_the_files_it_is_given_or_else_the_whole_suite():
+    from extrudem import cli, runtime
+    assert cli._test_targets([]) == [str(runtime.ROOT / "tests")]
+    assert cli._test_targets(["-q", "-k", "drainage"]) == [str(runtime.ROOT / "tests")]
+    assert cli._test_targets(["tests/test_drainage.py", "-q"]) == []
+    assert cli._test_targets(["tests/test_drainage.py::test_below_the_yield_gradient_nothing_moves"]) == []

@@ -238,9 +238,16 @@ def _test_processes(pytest_args):
     return ["-n", "auto", "--dist", "loadfile"]
 
 
+def _test_targets(pytest_args):
+    """The suite's folder, unless the arguments name test files or node ids of their own (tests/test_x.py,
+    tests/test_x.py::test_y, relative to the checkout): then only those."""
+    named = any(not a.startswith("-") and (runtime.ROOT / a.split("::")[0]).exists() for a in pytest_args)
+    return [] if named else [str(runtime.ROOT / "tests")]
+
+
 def cmd_test(args):
     runtime.run_setup()
-    argv = [runtime.PYTHON, "-m", "pytest", str(runtime.ROOT / "tests"), *_test_processes(args.pytest_args),
+    argv = [runtime.PYTHON, "-m", "pytest", *_test_targets(args.pytest_args), *_test_processes(args.pytest_args),
             *args.pytest_args]
     env = runtime.yade_environment()
     env["PYTHONDONTWRITEBYTECODE"] = "1"
