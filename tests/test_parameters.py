@@ -77,4 +77,3 @@ def test_parameters_from_rheology_build_a_valid_material_with_the_stated_steps()
     assert mat.liquidVolume == pytest.approx(2 / 6 * 4 / 3 * math.pi * ((R + W) ** 3 - R ** 3))
     d1, df = hcss.bridge_distances(mat, R + W)
     assert 0 < d1 < df
-

@@ -191,12 +191,10 @@ def cmd_diagnose(args):
     for v in s["versions"]:
         print(f"  {v['version']}: reduced chi2 {v['reduced_chi2']:.2f}, mean relative error "
               f"{v['mean_relative_error']:.1%}, {v['failing']} failing")
-    adopt = diagnose.next_command(s, args.data, args.preset, args.out)
-    if adopt:
-        print(f"to use it from now on (its version joins the ledger): {adopt}")
-    elif diagnose.next_command(s, args.data, args.preset, args.out, best=True):
-        print("to try the best candidate anyway (not claimed; its version joins the ledger): "
-              + diagnose.next_command(s, args.data, args.preset, args.out, best=True))
+    command = diagnose.next_command(s, args.data, args.preset, args.out, best=True)
+    if command:
+        why = "to use it from now on (" if s["claimed"] else "to try the best candidate anyway (not claimed; "
+        print(f"{why}its version joins the ledger): {command}")
     print(f"report: {args.out}/diagnosis.html ({s['seconds']:.0f} s)")
     return 0
 
@@ -207,9 +205,9 @@ def _print_plan(command, rows, args, then=""):
     from .study import CALIBRATION_ESTIMATE_S
     estimates = {"calibration": CALIBRATION_ESTIMATE_S[args.preset]} | {
         name: e.estimate_s[args.preset] for name, e in REGISTRY.items()}
-    rerun = os.environ.get("EXTRUDEM_RERUN_STALE") == "1"
-    rows = [(j, ("to run: other code" if rerun else "done by other code") if state == "done" and j.stale() else state)
-            for j, state in rows]
+    rerun, version = os.environ.get("EXTRUDEM_RERUN_STALE") == "1", runtime.code_version()
+    rows = [(j, ("to run: other code" if rerun else "done by other code") if state == "done" and j.stale(version)
+             else state) for j, state in rows]
     todo = [j for j, state in rows if not state.startswith("done")]
     minutes = sum(j.estimate for j in todo) / 60
     wall = "on the Dask cluster's workers" if args.scheduler else f"about {minutes / args.workers:.1f} min with " \

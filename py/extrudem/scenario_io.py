@@ -59,11 +59,9 @@ def add_vtk(omega, folder, name, every=2000):
 
 
 def code_digest():
-    """What a packing is made by: our Python sources, the scenario scripts and the plugin library."""
+    """What a packing is made by: the sources (runtime.code_version) and the plugin library as built."""
     from . import runtime
-    h = hashlib.sha256()
-    for f in sorted([*(runtime.ROOT / "py" / "extrudem").rglob("*.py"), *(runtime.ROOT / "scenarios").glob("*.py")]):
-        h.update(f.read_bytes())
+    h = hashlib.sha256(runtime.code_version().encode())
     lib = Path(os.environ.get("EXTRUDEM_YADE_LIBDIR", "")) / "extrudem" / "libextrudem.so"
     if lib.is_file():
         st = lib.stat()
