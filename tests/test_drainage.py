@@ -147,6 +147,18 @@ def test_a_fast_paste_is_held_by_the_step_limit_and_still_stops_at_the_yield_gra
     assert len(ratios) > 2  # it takes the limited steps, not one
 
 
+@pytest.mark.xfail(strict=True, reason="measured (2026-12-18, the test's first form with the squeezed particle): this "
+                   "paste drains during the squeeze itself, the gradient is 1.006 times the yield gradient when the "
+                   "tracking starts and at it within the first 20-step chunk (1 chunk), so the limited steps are not "
+                   "seen; the form above starts the drainage after the squeeze and tracks step by step")
+def test_a_fast_paste_is_held_by_the_step_limit_as_first_written(O):
+    driver, ids, effect, _ = squeezed_small(factor=100.0, viscosity=0.0139)
+    ratios, moves = drain_and_track(effect, ids, chunks=50, steps=20)
+    assert ratios[-1] <= 1.02
+    assert ratios.min() >= 1 - 1e-6
+    assert len(ratios) > 2  # it takes the limited steps, not one
+
+
 def test_a_drained_particle_s_pressure_is_no_stiffer_than_the_cores(O):
     """The pressure term's tangent stiffness on a contact stays below the cores' k_n,c when the air is squeezed out
     of a drained particle: the cap on its modulus keeps the face of the shell it started with (the centres stay
