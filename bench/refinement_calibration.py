@@ -1,0 +1,152 @@
+"""Is the diagnosis's refinement calibrated? Stage 1 of change C (docs/diagnosis.md): ``diagnose.diagnose_many``
+itself, its probes and refinement rounds included, run on a closed-form random specimen (no YADE), its false-claim
+rate on null data and, on hidden effects, how often the right effect is claimed first and how often the 68 / 95 %
+intervals hold the hidden strength.
+
+The world, fixed before its first run (2026-12-21): the specimen of bench/diagnosis_calibration.py — 16
+observations in three runs (a slump test's four heights and four spreads, two extrusions of three piston forces and
+an extruded mass), a packing moving each run by a common relative shift (8 %) and each observation by its own
+(4 %) — plus what YADE's packings show and that bench lacks: each packing scales each run's response to an effect
+by its own 1 + 0.3 z. Effects a, b (range 0-5) and c (-3 to 3), default 1, each a tanh response along its own
+pattern; 8 base packings, the first 3 the probe packings; the diagnosis's default probes and refinement; 3 % noise;
+every dataset with its own ensemble and a data packing no ensemble uses. Hidden: a 0.3, a 1.5, b 0.4, b 2.5,
+c -1.2, c 0.6 in turn.
+
+    python3 bench/refinement_calibration.py --datasets 300 --out /tmp/refinement
+
+A rerun resumes: each dataset's verdict is kept under OUT/verdicts.
+"""
+import argparse
+import csv
+import json
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+from scipy import stats
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "py"))
+from extrudem import data, diagnose  # noqa: E402
+from extrudem.effects import Candidate  # noqa: E402
+from extrudem.results import write_json  # noqa: E402
+
+# (experiment, mix, nozzle [mm], time [s], base value, unit): the rows of the three runs
+ROWS = ([("slump", "M3", "", t, v, "mm") for t, v in zip(("0.5", "1", "1.5", ""), (150, 160, 170, 180))] +
+        [("slump_flow", "M3", "", t, v, "mm") for t, v in zip(("0.5", "1", "1.5", ""), (380, 370, 360, 350))] +
+        [("extrusion_force", "M2", "30", t, v, "N") for t, v in zip(("0.4", "0.8", "1.2"), (20, 35, 50))] +
+        [("extruded_mass", "M2", "30", "1.2", 0.09, "kg")] +
+        [("extrusion_force", "M3", "25", t, v, "N") for t, v in zip(("0.4", "0.8", "1.2"), (10, 18, 26))] +
+        [("extruded_mass", "M3", "25", "1.2", 0.05, "kg")])
+RUN = np.array([0] * 8 + [1] * 4 + [2] * 4)
+PATTERN = {"a": np.r_[np.linspace(.1, .2, 8), [0] * 8],
+           "b": np.r_[[0] * 8, [.1, .15, .2, .1], [.2, .25, .3, .2]],
+           "c": np.r_[np.linspace(-.1, .05, 8), [.1, .1, .1, 0], [-.1, -.1, -.1, 0]]}
+CATALOGUE = {"a": Candidate("a", "HcssA", "k", 1.0, 0.0, 5.0), "b": Candidate("b", "HcssB", "k", 1.0, 0.0, 5.0),
+             "c": Candidate("c", "HcssC", "k", 1.0, -3.0, 3.0)}
+HIDDEN = [("a", 0.3), ("a", 1.5), ("b", 0.4), ("b", 2.5), ("c", -1.2), ("c", 0.6)]
+COMMON, OWN, SCALE, NOISE, PACKINGS, PROBE_PACKINGS = 0.08, 0.04, 0.3, 0.03, 8, 3
+
+
+def specimen(seed, spec=None):
+    """The predictions (rows' units) of packing ``seed`` with effects ``spec`` {name: {"k": strength}}: the draws
+    in a fixed order, so a packing is the same specimen whatever its effects (common random numbers)."""
+    rng = np.random.default_rng(seed)
+    common, own, scale = rng.standard_normal(3), rng.standard_normal(len(ROWS)), rng.standard_normal(3)
+    base = np.array([r[4] for r in ROWS], float) * (1 + COMMON * common[RUN] + OWN * own)
+    response = sum(PATTERN[n] * np.tanh(attrs["k"]) for n, attrs in (spec or {}).items())
+    return base * (1 + (1 + SCALE * scale[RUN]) * response)
+
+
+def write_dataset(folder, values):
+    rheometer = [r for r in csv.DictReader(open(data.BUNDLED / "observations.csv")) if r["experiment"] in data.RHEOMETER]
+    rows = [dict(r) for r in rheometer]
+    for (e, mix, nozzle, t, _, unit), v in zip(ROWS, values):
+        rows.append({"experiment": e, "mix": mix, "nozzle_mm": nozzle, "time_s": t, "value": f"{v:.6g}", "unit": unit,
+                     "uncertainty": f"{NOISE * v:.6g}", "bound": "", "provenance": "constructed (closed-form bench)",
+                     "note": ""})
+    folder.mkdir(parents=True, exist_ok=True)
+    with open(folder / "observations.csv", "w", newline="") as f:
+        w = csv.DictWriter(f, data.COLUMNS)
+        w.writeheader()
+        w.writerows(rows)
+    (folder / "mixes.csv").write_text((data.BUNDLED / "mixes.csv").read_text())
+
+
+def simulate(pairs):
+    index = {(e, mix, nozzle, t): k for k, (e, mix, nozzle, t, _, _) in enumerate(ROWS)}
+    out = []
+    for case, model in pairs:
+        values = specimen(model.seed, model.effects)
+        out.append(np.array([values[index[o.experiment, o.mix, "" if o.nozzle != o.nozzle else f"{o.nozzle * 1e3:g}",
+                                          "" if o.time != o.time else f"{o.time:g}"]] for o in case.used]))
+    return out
+
+
+def verdict(kind, k, work):
+    """One dataset diagnosed: kind 'null' or 'hidden', index k."""
+    rng = np.random.default_rng(10 ** 7 + k + (0 if kind == "null" else 5 * 10 ** 6))
+    effect, x = HIDDEN[k % len(HIDDEN)] if kind == "hidden" else (None, 0.0)
+    truth = specimen((10 if kind == "null" else 20) * 10 ** 5 + k, {effect: {"k": x}} if effect else None)
+    folder = work / f"{kind}-{k}"
+    write_dataset(folder, truth * (1 + NOISE * rng.standard_normal(len(ROWS))))
+    seeds = list(range(1000 * k + 1, 1000 * k + PACKINGS + 1))
+    s, = diagnose.diagnose_many([(folder, work / f"{kind}-{k}-d")], "test", seeds=seeds,
+                                probe_seeds=seeds[:PROBE_PACKINGS], simulator=simulate, catalogue=CATALOGUE,
+                                reports=False, progress=lambda *a: None)
+    best = {tuple(c["effects"]): c for c in s["candidates"]}
+    row = {"kind": kind, "k": k, "effect": effect, "strength": x, "claimed": s["claimed"], "runs": s["runs"],
+           "p_values": {"/".join(e): c["p_value"] for e, c in best.items()}}
+    if effect:
+        f = best[(effect,)]
+        row.update(fit=f["strengths"][0], interval=f["interval"], interval95=f["interval95"],
+                   top1=s["claimed"][:1] == [effect], in68=f["interval"][0] <= x <= f["interval"][1],
+                   in95=f["interval95"][0] <= x <= f["interval95"][1], dof=f["reference_dof"])
+    return row
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--datasets", type=int, default=300, help="null datasets, and as many hidden")
+    ap.add_argument("--out", type=Path, required=True)
+    a = ap.parse_args()
+    kept = a.out / "verdicts"
+    kept.mkdir(parents=True, exist_ok=True)
+    t0 = time.time()
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for k in range(a.datasets):
+            for kind in ("null", "hidden"):
+                path = kept / f"{kind}-{k}.json"
+                if not path.exists():
+                    write_json(path, verdict(kind, k, Path(tmp)))
+                rows.append(json.loads(path.read_text()))
+    nulls = [r for r in rows if r["kind"] == "null"]
+    hidden = [r for r in rows if r["kind"] == "hidden"]
+    n = len(nulls)
+    claims = sum(bool(r["claimed"]) for r in nulls)
+    upper = float(stats.beta.ppf(0.975, claims + 1, n - claims)) if claims < n else 1.0
+    singles = [p for r in nulls for p in r["p_values"].values()]
+    print(f"{n} null and {len(hidden)} hidden datasets, {time.time() - t0:.0f} s")
+    print(f"null: claims {claims}/{n} = {claims / n:.3f} (95 % upper {upper:.3f}); single p below 0.05 / 0.01 / "
+          f"0.0025: " + " / ".join(f"{np.mean(np.array(singles) < q):.3f}" for q in (0.05, 0.01, 0.0025)))
+    print(f"hidden: top-1 right {sum(r['top1'] for r in hidden)}, a wrong claim "
+          f"{sum(bool(r['claimed']) and not r['top1'] for r in hidden)}, inside 68 % {sum(r['in68'] for r in hidden)}, "
+          f"inside 95 % {sum(r['in95'] for r in hidden)} (of {len(hidden)}); runs per diagnosis "
+          f"{np.mean([r['runs'] for r in rows]):.1f}")
+    print("| hidden | top-1 right | inside 68 % | inside 95 % | median fit | median ν |\n|---|---|---|---|---|---|")
+    for e, x in HIDDEN:
+        rs = [r for r in hidden if (r["effect"], r["strength"]) == (e, x)]
+        dof = [r["dof"] for r in rs if r["dof"] is not None]
+        print(f"| {e} {x:g} | {sum(r['top1'] for r in rs)}/{len(rs)} | {sum(r['in68'] for r in rs)} | "
+              f"{sum(r['in95'] for r in rs)} | {np.median([r['fit'] for r in rs]):.3g} | "
+              f"{np.median(dof) if dof else float('nan'):.3g} |")
+    write_json(a.out / "summary.json", {"nulls": n, "null_claims": claims, "null_claims_upper95": upper,
+                                        "top1": sum(r["top1"] for r in hidden), "in68": sum(r["in68"] for r in hidden),
+                                        "in95": sum(r["in95"] for r in hidden), "hidden": len(hidden),
+                                        "seconds": round(time.time() - t0, 1)})
+
+
+if __name__ == "__main__":
+    main()
