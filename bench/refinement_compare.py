@@ -24,6 +24,7 @@ for v in ('before','C'):
     c=sum(bool(r['claimed']) for r in n); up=stats.beta.ppf(0.975,c+1,len(n)-c)
     ps=np.array([p for r in n for p in r['p_values'].values()])
     print(f"| {v} | {c} of {len(n)} ({c/len(n):.1%}, ≤ {up:.1%}) | {' / '.join(f'{np.mean(ps<q):.1%}' for q in (0.05,0.01,0.0025))} | {sum(r['top1'] for r in h)} of {len(h)} | {sum(bool(r['claimed']) and not r['top1'] for r in h)} | {sum(r['in68'] for r in h)} | {sum(r['in95'] for r in h)} | {np.mean([r['runs'] for r in rs]):.1f} |")
+print("")
 print('| hidden | top-1 before → C | in 68 % before → C | in 95 % before → C | median ν at the fit before → C |\n|---|---|---|---|---|')
 for e,x in HIDDEN:
     out=[]
