@@ -28,6 +28,8 @@ import numpy as np
 from scipy import stats
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "py"))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from diagnosis_calibration import PATTERN  # noqa: E402  (the older bench's effect patterns, the same 16 readings)
 from extrudem import data, diagnose  # noqa: E402
 from extrudem.effects import Candidate  # noqa: E402
 from extrudem.results import write_json  # noqa: E402
@@ -39,10 +41,8 @@ ROWS = ([("slump", "M3", "", t, v, "mm") for t, v in zip(("0.5", "1", "1.5", "")
         [("extruded_mass", "M2", "30", "1.2", 0.09, "kg")] +
         [("extrusion_force", "M3", "25", t, v, "N") for t, v in zip(("0.4", "0.8", "1.2"), (10, 18, 26))] +
         [("extruded_mass", "M3", "25", "1.2", 0.05, "kg")])
+INDEX = {(e, mix, nozzle, t): k for k, (e, mix, nozzle, t, _, _) in enumerate(ROWS)}
 RUN = np.array([0] * 8 + [1] * 4 + [2] * 4)
-PATTERN = {"a": np.r_[np.linspace(.1, .2, 8), [0] * 8],
-           "b": np.r_[[0] * 8, [.1, .15, .2, .1], [.2, .25, .3, .2]],
-           "c": np.r_[np.linspace(-.1, .05, 8), [.1, .1, .1, 0], [-.1, -.1, -.1, 0]]}
 CATALOGUE = {"a": Candidate("a", "HcssA", "k", 1.0, 0.0, 5.0), "b": Candidate("b", "HcssB", "k", 1.0, 0.0, 5.0),
              "c": Candidate("c", "HcssC", "k", 1.0, -3.0, 3.0)}
 HIDDEN = [("a", 0.3), ("a", 1.5), ("b", 0.4), ("b", 2.5), ("c", -1.2), ("c", 0.6)]
@@ -75,11 +75,10 @@ def write_dataset(folder, values):
 
 
 def simulate(pairs):
-    index = {(e, mix, nozzle, t): k for k, (e, mix, nozzle, t, _, _) in enumerate(ROWS)}
     out = []
     for case, model in pairs:
         values = specimen(model.seed, model.effects)
-        out.append(np.array([values[index[o.experiment, o.mix, "" if o.nozzle != o.nozzle else f"{o.nozzle * 1e3:g}",
+        out.append(np.array([values[INDEX[o.experiment, o.mix, "" if o.nozzle != o.nozzle else f"{o.nozzle * 1e3:g}",
                                           "" if o.time != o.time else f"{o.time:g}"]] for o in case.used]))
     return out
 
@@ -106,6 +105,31 @@ def verdict(kind, k, work):
     return row
 
 
+def summary(rows):
+    """The statistics of a set of verdicts: null claims with their Clopper-Pearson 95 % upper bound, the share of
+    single-candidate p-values below 0.05 / 0.01 / 0.0025 on null data; on hidden data top-1, wrong claims and the
+    coverage of both intervals, overall and per hidden case (HIDDEN's order)."""
+    nulls = [r for r in rows if r["kind"] == "null"]
+    hidden = [r for r in rows if r["kind"] == "hidden"]
+    n, claims = len(nulls), sum(bool(r["claimed"]) for r in nulls)
+    singles = np.array([p for r in nulls for p in r["p_values"].values()])
+    cases = []
+    for e, x in HIDDEN:
+        rs = [r for r in hidden if (r["effect"], r["strength"]) == (e, x)]
+        dof = [r["dof"] for r in rs if r["dof"] is not None]
+        cases.append({"n": len(rs), "top1": sum(r["top1"] for r in rs), "in68": sum(r["in68"] for r in rs),
+                      "in95": sum(r["in95"] for r in rs),
+                      "median_fit": float(np.median([r["fit"] for r in rs])) if rs else float("nan"),
+                      "median_dof": float(np.median(dof)) if dof else float("nan")})
+    return {"nulls": n, "null_claims": claims,
+            "null_claims_upper95": float(stats.beta.ppf(0.975, claims + 1, n - claims)) if claims < n else 1.0,
+            "null_single_p_below": [float(np.mean(singles < q)) for q in (0.05, 0.01, 0.0025)],
+            "hidden": len(hidden), "top1": sum(r["top1"] for r in hidden),
+            "wrong": sum(bool(r["claimed"]) and not r["top1"] for r in hidden),
+            "in68": sum(r["in68"] for r in hidden), "in95": sum(r["in95"] for r in hidden),
+            "runs": float(np.mean([r["runs"] for r in rows])), "cases": cases}
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--datasets", type=int, default=300, help="null datasets, and as many hidden")
@@ -122,31 +146,19 @@ def main():
                 if not path.exists():
                     write_json(path, verdict(kind, k, Path(tmp)))
                 rows.append(json.loads(path.read_text()))
-    nulls = [r for r in rows if r["kind"] == "null"]
-    hidden = [r for r in rows if r["kind"] == "hidden"]
-    n = len(nulls)
-    claims = sum(bool(r["claimed"]) for r in nulls)
-    upper = float(stats.beta.ppf(0.975, claims + 1, n - claims)) if claims < n else 1.0
-    singles = [p for r in nulls for p in r["p_values"].values()]
-    print(f"{n} null and {len(hidden)} hidden datasets, {time.time() - t0:.0f} s")
-    print(f"null: claims {claims}/{n} = {claims / n:.3f} (95 % upper {upper:.3f}); single p below 0.05 / 0.01 / "
-          f"0.0025: " + " / ".join(f"{np.mean(np.array(singles) < q):.3f}" for q in (0.05, 0.01, 0.0025)))
-    print(f"hidden: top-1 right {sum(r['top1'] for r in hidden)}, a wrong claim "
-          f"{sum(bool(r['claimed']) and not r['top1'] for r in hidden)}, inside 68 % {sum(r['in68'] for r in hidden)}, "
-          f"inside 95 % {sum(r['in95'] for r in hidden)} (of {len(hidden)}); runs per diagnosis "
-          f"{np.mean([r['runs'] for r in rows]):.1f}")
+    t = summary(rows)
+    print(f"{t['nulls']} null and {t['hidden']} hidden datasets, {time.time() - t0:.0f} s")
+    print(f"null: claims {t['null_claims']}/{t['nulls']} = {t['null_claims'] / t['nulls']:.3f} (95 % upper "
+          f"{t['null_claims_upper95']:.3f}); single p below 0.05 / 0.01 / 0.0025: "
+          + " / ".join(f"{q:.3f}" for q in t["null_single_p_below"]))
+    print(f"hidden: top-1 right {t['top1']}, a wrong claim {t['wrong']}, inside 68 % {t['in68']}, inside 95 % "
+          f"{t['in95']} (of {t['hidden']}); runs per diagnosis {t['runs']:.1f}")
     print("| hidden | top-1 right | inside 68 % | inside 95 % | median fit | median ν |\n|---|---|---|---|---|---|")
-    for e, x in HIDDEN:
-        rs = [r for r in hidden if (r["effect"], r["strength"]) == (e, x)]
-        dof = [r["dof"] for r in rs if r["dof"] is not None]
-        print(f"| {e} {x:g} | {sum(r['top1'] for r in rs)}/{len(rs)} | {sum(r['in68'] for r in rs)} | "
-              f"{sum(r['in95'] for r in rs)} | {np.median([r['fit'] for r in rs]):.3g} | "
-              f"{np.median(dof) if dof else float('nan'):.3g} |")
-    write_json(a.out / "summary.json", {"nulls": n, "null_claims": claims, "null_claims_upper95": upper,
-                                        "top1": sum(r["top1"] for r in hidden), "in68": sum(r["in68"] for r in hidden),
-                                        "in95": sum(r["in95"] for r in hidden), "hidden": len(hidden),
-                                        "seconds": round(time.time() - t0, 1)})
-
+    for (e, x), c in zip(HIDDEN, t["cases"]):
+        print(f"| {e} {x:g} | {c['top1']}/{c['n']} | {c['in68']} | {c['in95']} | {c['median_fit']:.3g} | "
+              f"{c['median_dof']:.3g} |")
+    write_json(a.out / "summary.json", {k: t[k] for k in ("nulls", "null_claims", "null_claims_upper95", "top1", "in68",
+                                                          "in95", "hidden")} | {"seconds": round(time.time() - t0, 1)})
 
 if __name__ == "__main__":
     main()
