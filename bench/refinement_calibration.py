@@ -17,7 +17,6 @@ c -1.2, c 0.6 in turn.
 A rerun resumes: each dataset's verdict is kept under OUT/verdicts.
 """
 import argparse
-import csv
 import json
 import sys
 import tempfile
@@ -30,7 +29,7 @@ from scipy import stats
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "py"))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from diagnosis_calibration import PATTERN  # noqa: E402  (the older bench's effect patterns, the same 16 readings)
-from extrudem import data, diagnose  # noqa: E402
+from extrudem import diagnose, synth  # noqa: E402
 from extrudem.effects import Candidate  # noqa: E402
 from extrudem.results import write_json  # noqa: E402
 
@@ -43,6 +42,7 @@ ROWS = ([("slump", "M3", "", t, v, "mm") for t, v in zip(("0.5", "1", "1.5", "")
         [("extruded_mass", "M3", "25", "1.2", 0.05, "kg")])
 INDEX = {(e, mix, nozzle, t): k for k, (e, mix, nozzle, t, _, _) in enumerate(ROWS)}
 RUN = np.array([0] * 8 + [1] * 4 + [2] * 4)
+SI = np.array([1e-3 if r[5] == "mm" else 1.0 for r in ROWS])  # the rows' units in SI
 CATALOGUE = {"a": Candidate("a", "HcssA", "k", 1.0, 0.0, 5.0), "b": Candidate("b", "HcssB", "k", 1.0, 0.0, 5.0),
              "c": Candidate("c", "HcssC", "k", 1.0, -3.0, 3.0)}
 HIDDEN = [("a", 0.3), ("a", 1.5), ("b", 0.4), ("b", 2.5), ("c", -1.2), ("c", 0.6)]
@@ -59,25 +59,10 @@ def specimen(seed, spec=None):
     return base * (1 + (1 + SCALE * scale[RUN]) * response)
 
 
-def write_dataset(folder, values):
-    rheometer = [r for r in csv.DictReader(open(data.BUNDLED / "observations.csv")) if r["experiment"] in data.RHEOMETER]
-    rows = [dict(r) for r in rheometer]
-    for (e, mix, nozzle, t, _, unit), v in zip(ROWS, values):
-        rows.append({"experiment": e, "mix": mix, "nozzle_mm": nozzle, "time_s": t, "value": f"{v:.6g}", "unit": unit,
-                     "uncertainty": f"{NOISE * v:.6g}", "bound": "", "provenance": "constructed (closed-form bench)",
-                     "note": ""})
-    folder.mkdir(parents=True, exist_ok=True)
-    with open(folder / "observations.csv", "w", newline="") as f:
-        w = csv.DictWriter(f, data.COLUMNS)
-        w.writeheader()
-        w.writerows(rows)
-    (folder / "mixes.csv").write_text((data.BUNDLED / "mixes.csv").read_text())
-
-
 def simulate(pairs):
     out = []
     for case, model in pairs:
-        values = specimen(model.seed, model.effects)
+        values = SI * specimen(model.seed, model.effects)  # the simulator answers in SI, as YADE's runs do
         out.append(np.array([values[INDEX[o.experiment, o.mix, "" if o.nozzle != o.nozzle else f"{o.nozzle * 1e3:g}",
                                           "" if o.time != o.time else f"{o.time:g}"]] for o in case.used]))
     return out
@@ -89,7 +74,8 @@ def verdict(kind, k, work):
     effect, x = HIDDEN[k % len(HIDDEN)] if kind == "hidden" else (None, 0.0)
     truth = specimen((10 if kind == "null" else 20) * 10 ** 5 + k, {effect: {"k": x}} if effect else None)
     folder = work / f"{kind}-{k}"
-    write_dataset(folder, truth * (1 + NOISE * rng.standard_normal(len(ROWS))))
+    synth.write_dataset(folder, synth.constructed_rows([r[:4] for r in ROWS], SI * truth * (1 + NOISE * rng.standard_normal(
+        len(ROWS))), NOISE, "constructed (closed-form bench)"))
     seeds = list(range(1000 * k + 1, 1000 * k + PACKINGS + 1))
     s, = diagnose.diagnose_many([(folder, work / f"{kind}-{k}-d")], "test", seeds=seeds,
                                 probe_seeds=seeds[:PROBE_PACKINGS], simulator=simulate, catalogue=CATALOGUE,

@@ -9,14 +9,13 @@ range [0, 10]), and a null dataset; and beta at 4 on seed 12, beyond the old def
 its range. Success: top-1 right and the hidden strength inside the fit's 68 % interval (stricter than issue 14's
 95 %; beta: 68 %, an xfail, and 95 %); the null set: no claim.
 """
-import csv
 import math
 import shlex
 
 import numpy as np
 import pytest
 
-from extrudem import data, diagnose, ledger
+from extrudem import diagnose, ledger, synth
 from extrudem.effects import Candidate
 
 CATALOGUE = {"alpha": Candidate("alpha", "HcssAlpha", "k", 1.0, 0.0, 10.0),
@@ -39,19 +38,8 @@ def model_values(seed, spec):
 
 def write_dataset(folder, spec, seed=11, noise=0.02):
     values = model_values(seed, spec) * (1 + noise * np.random.default_rng(100 + seed).standard_normal(len(ROWS)))
-    folder.mkdir(parents=True)
-    rheometer = [r for r in csv.DictReader(open(data.BUNDLED / "observations.csv")) if r["experiment"] in data.RHEOMETER]
-    rows = [dict(r) for r in rheometer]
-    for (e, mix, nozzle, t, _, unit), v in zip(ROWS, values):
-        v = v * (1e3 if unit == "mm" else 1.0)
-        rows.append({"experiment": e, "mix": mix, "nozzle_mm": nozzle, "time_s": t, "value": f"{v:.6g}", "unit": unit,
-                     "uncertainty": f"{noise * v:.6g}", "bound": "", "provenance": "constructed (fake model)", "note": ""})
-    with open(folder / "observations.csv", "w", newline="") as f:
-        w = csv.DictWriter(f, data.COLUMNS)
-        w.writeheader()
-        w.writerows(rows)
-    (folder / "mixes.csv").write_text((data.BUNDLED / "mixes.csv").read_text())
-    return folder
+    return synth.write_dataset(folder, synth.constructed_rows([r[:4] for r in ROWS], values, noise,
+                                                              "constructed (fake model)"))
 
 
 def simulator(calls):

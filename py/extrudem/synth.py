@@ -112,9 +112,7 @@ def _write(observations, model, out, key, work, noise, seed):
     measured = [float(np.clip(v, OBSERVABLES[o.experiment].low, OBSERVABLES[o.experiment].high))
                 for o, v in zip(observations, noisy(clean, noise, seed))]
 
-    paper_rows = [r for r in csv.DictReader(open(data.BUNDLED / "observations.csv"))
-                  if r["experiment"] in RHEOMETER]
-    rows = [dict(r) for r in paper_rows]
+    rows = []
     for o, v in zip(observations, measured):
         unit, decimals = OBSERVABLES[o.experiment].written
         factor = 1.0 / OBSERVABLES[o.experiment].units[unit]
@@ -124,10 +122,24 @@ def _write(observations, model, out, key, work, noise, seed):
                      "value": f"{v * factor:.{decimals}f}", "unit": unit,
                      "uncertainty": f"{abs(v) * noise * factor:.{decimals + 1}f}", "bound": "",
                      "provenance": PROVENANCE, "note": ""})
+    write_dataset(out, rows)
+    answer = {"effects": model.effects, "noise": noise, "seed": seed, "preset": model.preset, "dataset": str(out),
+              "runs": str(work), "noise_free": [
+                  {"experiment": o.experiment, "mix": o.mix, "nozzle_m": None if math.isnan(o.nozzle) else o.nozzle,
+                   "time_s": None if math.isnan(o.time) else o.time, "value_SI": v} for o, v in zip(observations, clean)]}
+    write_atomic(key, json.dumps(answer, indent=2, sort_keys=True) + "\n")
+    return out, key
+
+
+def write_dataset(out, rows):
+    """The dataset folder ``out`` (replaced atomically): ``rows`` (dicts of extrudem.data.COLUMNS) after the paper's
+    rheometer rows, the model's inputs, and the bundled mixes; it must load (extrudem.data.load_dataset)."""
+    out = Path(out)
+    paper = [dict(r) for r in csv.DictReader(open(data.BUNDLED / "observations.csv")) if r["experiment"] in RHEOMETER]
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(dir=out.parent, prefix=f".{out.name}."))
     try:
-        (tmp / "observations.csv").write_text(_csv(rows, data.COLUMNS))
+        (tmp / "observations.csv").write_text(_csv(paper + list(rows), data.COLUMNS))
         shutil.copy(data.BUNDLED / "mixes.csv", tmp / "mixes.csv")
         data.load_dataset(tmp)  # what we hand over must load
         if out.exists():
@@ -136,9 +148,19 @@ def _write(observations, model, out, key, work, noise, seed):
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
-    answer = {"effects": model.effects, "noise": noise, "seed": seed, "preset": model.preset, "dataset": str(out),
-              "runs": str(work), "noise_free": [
-                  {"experiment": o.experiment, "mix": o.mix, "nozzle_m": None if math.isnan(o.nozzle) else o.nozzle,
-                   "time_s": None if math.isnan(o.time) else o.time, "value_SI": v} for o, v in zip(observations, clean)]}
-    write_atomic(key, json.dumps(answer, indent=2, sort_keys=True) + "\n")
-    return out, key
+    return out
+
+
+def constructed_rows(keys, values, noise, provenance):
+    """Rows of a constructed dataset (a closed-form world's, no YADE): ``keys`` (experiment, mix, nozzle_mm,
+    time_s) as written in observations.csv, ``values`` in SI, each written in its observable's usual unit to 6
+    significant digits with the uncertainty noise·|value|. The unit conversion is here so that a world that
+    predicts in SI and the data a user writes in mm meet as extrudem.data reads them."""
+    rows = []
+    for (experiment, mix, nozzle, time_s), v in zip(keys, values):
+        unit = OBSERVABLES[experiment].written[0]
+        v = float(v) / OBSERVABLES[experiment].units[unit]
+        rows.append({"experiment": experiment, "mix": mix, "nozzle_mm": nozzle, "time_s": time_s, "value": f"{v:.6g}",
+                     "unit": unit, "uncertainty": f"{noise * abs(v):.6g}", "bound": "", "provenance": provenance,
+                     "note": ""})
+    return rows
