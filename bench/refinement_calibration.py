@@ -68,17 +68,18 @@ def simulate(pairs):
     return out
 
 
-def verdict(kind, k, work):
-    """One dataset diagnosed: kind 'null' or 'hidden', index k."""
+def verdict(kind, k, work, packings=PACKINGS, probe_packings=PROBE_PACKINGS):
+    """One dataset diagnosed: kind 'null' or 'hidden', index k, against ``packings`` base packings of which the first
+    ``probe_packings`` carry the probes (the data are the same whatever the ensemble)."""
     rng = np.random.default_rng(10 ** 7 + k + (0 if kind == "null" else 5 * 10 ** 6))
     effect, x = HIDDEN[k % len(HIDDEN)] if kind == "hidden" else (None, 0.0)
     truth = specimen((10 if kind == "null" else 20) * 10 ** 5 + k, {effect: {"k": x}} if effect else None)
     folder = work / f"{kind}-{k}"
     synth.write_dataset(folder, synth.constructed_rows([r[:4] for r in ROWS], SI * truth * (1 + NOISE * rng.standard_normal(
         len(ROWS))), NOISE, "constructed (closed-form bench)"))
-    seeds = list(range(1000 * k + 1, 1000 * k + PACKINGS + 1))
+    seeds = list(range(1000 * k + 1, 1000 * k + packings + 1))
     s, = diagnose.diagnose_many([(folder, work / f"{kind}-{k}-d")], "test", seeds=seeds,
-                                probe_seeds=seeds[:PROBE_PACKINGS], simulator=simulate, catalogue=CATALOGUE,
+                                probe_seeds=seeds[:probe_packings], simulator=simulate, catalogue=CATALOGUE,
                                 reports=False, progress=lambda *a: None)
     best = {tuple(c["effects"]): c for c in s["candidates"]}
     row = {"kind": kind, "k": k, "effect": effect, "strength": x, "claimed": s["claimed"], "runs": s["runs"],
@@ -116,11 +117,60 @@ def summary(rows):
             "runs": float(np.mean([r["runs"] for r in rows])), "cases": cases}
 
 
+def oracle(datasets, packings=PACKINGS):
+    """The power's ceiling on the same datasets: the likelihood-ratio test that knows the world — the true covariance
+    of data − ensemble mean ((1 + 1/P) the packing scatter, the noise, the data specimen's scale along the signature)
+    and the exact signatures; one-sided χ̄² for a and b (strength >= 0), χ²(1) for c, the same Bonferroni level as
+    the diagnosis. Returns (false claims on the null datasets, {hidden case: top-1 right})."""
+    from scipy import optimize
+    from diagnosis_calibration import PATTERN as pattern
+    n, level = len(ROWS), diagnose.diagnosis.ALPHA / len(CATALOGUE)
+    base = np.zeros((n, n))
+    for g in range(3):
+        base[np.ix_(RUN == g, RUN == g)] = COMMON ** 2
+    base = (1 + 1 / packings) * (base + OWN ** 2 * np.eye(n))
+    claims, right = 0, {h: 0 for h in HIDDEN}
+    for k in range(datasets):
+        for kind in ("null", "hidden"):
+            rng = np.random.default_rng(10 ** 7 + k + (0 if kind == "null" else 5 * 10 ** 6))
+            effect, x = HIDDEN[k % len(HIDDEN)] if kind == "hidden" else (None, 0.0)
+            y = specimen((10 if kind == "null" else 20) * 10 ** 5 + k, {effect: {"k": x}} if effect else None)
+            y = y * (1 + NOISE * rng.standard_normal(n))
+            m = np.mean([specimen(s) for s in range(1000 * k + 1, 1000 * k + packings + 1)], axis=0)
+            C0 = base * np.outer(m, m) + np.diag((NOISE * y) ** 2)
+
+            def deviance(name, t):
+                d = m * pattern[name] * np.tanh(t)
+                C = C0 + SCALE ** 2 * np.outer(d, d)
+                r = y - m - d
+                return float(r @ np.linalg.solve(C, r) + np.linalg.slogdet(C)[1])
+
+            drops = {c.name: deviance(c.name, 0.0) - optimize.minimize_scalar(
+                lambda t: deviance(c.name, t), bounds=(c.low, c.high), method="bounded").fun for c in CATALOGUE.values()}
+            top = max(drops, key=drops.get)
+            p = stats.chi2.sf(max(drops[top], 0.0), 1) * (0.5 if CATALOGUE[top].low == 0 else 1.0)
+            if p < level and kind == "null":
+                claims += 1
+            elif p < level:
+                right[effect, x] += top == effect
+    return claims, right
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--datasets", type=int, default=300, help="null datasets, and as many hidden")
-    ap.add_argument("--out", type=Path, required=True)
+    ap.add_argument("--out", type=Path, help="the verdicts' folder (needed unless --oracle)")
+    ap.add_argument("--packings", type=int, default=PACKINGS, help="base packings per diagnosis (at most 999)")
+    ap.add_argument("--probe-packings", type=int, default=PROBE_PACKINGS, help="of them, those the probes run on")
+    ap.add_argument("--oracle", action="store_true", help="only the power's ceiling on these datasets (seconds)")
     a = ap.parse_args()
+    if a.oracle:
+        claims, right = oracle(a.datasets, a.packings)
+        print(f"oracle, {a.packings} packings: null claims {claims}/{a.datasets}; hidden top-1 right "
+              f"{sum(right.values())}/{a.datasets}: " + ", ".join(f"{e} {x:g} {v}" for (e, x), v in right.items()))
+        return
+    if a.out is None:
+        ap.error("--out is needed (the verdicts' folder)")
     kept = a.out / "verdicts"
     kept.mkdir(parents=True, exist_ok=True)
     t0 = time.time()
@@ -130,7 +180,7 @@ def main():
             for kind in ("null", "hidden"):
                 path = kept / f"{kind}-{k}.json"
                 if not path.exists():
-                    write_json(path, verdict(kind, k, Path(tmp)))
+                    write_json(path, verdict(kind, k, Path(tmp), a.packings, a.probe_packings))
                 rows.append(json.loads(path.read_text()))
     t = summary(rows)
     print(f"{t['nulls']} null and {t['hidden']} hidden datasets, {time.time() - t0:.0f} s")
@@ -144,7 +194,8 @@ def main():
         print(f"| {e} {x:g} | {c['top1']}/{c['n']} | {c['in68']} | {c['in95']} | {c['median_fit']:.3g} | "
               f"{c['median_dof']:.3g} |")
     write_json(a.out / "summary.json", {k: t[k] for k in ("nulls", "null_claims", "null_claims_upper95", "top1", "in68",
-                                                          "in95", "hidden")} | {"seconds": round(time.time() - t0, 1)})
+                                                          "in95", "hidden")} | {"seconds": round(time.time() - t0, 1),
+                                                          "packings": a.packings, "probe_packings": a.probe_packings})
 
 if __name__ == "__main__":
     main()
