@@ -152,3 +152,21 @@ def test_dataset_checks_across_rows_and_files(tmp_path):
 
 
 MIX_HEADER = "mix,fineness_modulus,water_binder,sand_binder,max_aggregate_mm,provenance\n"
+
+
+def test_a_constructed_dataset_reads_back_in_si(tmp_path):
+    """A closed-form world's values go in SI, are written in each observable's usual unit (mm, N, g) and read back
+    in SI: the unit mix-up that voided session 25's calibration bench (heights answered in mm against data read in m)
+    cannot recur where the helper is used."""
+    from extrudem import synth
+    keys = [("slump", "M3", "", "0.5"), ("slump_flow", "M3", "", ""), ("extrusion_force", "M2", "30", "1.2"),
+            ("extruded_mass", "M2", "30", "1.2")]
+    values = [0.152, 0.3805, 41.5, 0.0803]
+    folder = synth.write_dataset(tmp_path / "world", synth.constructed_rows(keys, values, 0.03, "constructed (test)"))
+    observations = data.load_dataset(folder)[0]
+    got = {(o.experiment, o.mix): o for o in observations if o.provenance == "constructed (test)"}
+    for (experiment, mix, _, _), v in zip(keys, values):
+        assert got[experiment, mix].value == pytest.approx(v, rel=1e-6)
+        assert got[experiment, mix].uncertainty == pytest.approx(0.03 * v, rel=1e-5)
+    lines = (folder / "observations.csv").read_text().splitlines()
+    assert any(line.startswith("slump,M3,,0.5,152,mm,") for line in lines), lines
