@@ -31,6 +31,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from diagnosis_calibration import PATTERN  # noqa: E402  (the older bench's effect patterns, the same 16 readings)
 from extrudem import diagnose, synth  # noqa: E402
 from extrudem.effects import Candidate  # noqa: E402
+from extrudem.experiments import OBSERVABLES  # noqa: E402
 from extrudem.results import write_json  # noqa: E402
 
 # (experiment, mix, nozzle [mm], time [s], base value, unit): the rows of the three runs
@@ -42,7 +43,7 @@ ROWS = ([("slump", "M3", "", t, v, "mm") for t, v in zip(("0.5", "1", "1.5", "")
         [("extruded_mass", "M3", "25", "1.2", 0.05, "kg")])
 INDEX = {(e, mix, nozzle, t): k for k, (e, mix, nozzle, t, _, _) in enumerate(ROWS)}
 RUN = np.array([0] * 8 + [1] * 4 + [2] * 4)
-SI = np.array([1e-3 if r[5] == "mm" else 1.0 for r in ROWS])  # the rows' units in SI
+SI = np.array([OBSERVABLES[e].units[unit] for e, *_, unit in ROWS])  # specimen()'s units (the rows') in SI
 CATALOGUE = {"a": Candidate("a", "HcssA", "k", 1.0, 0.0, 5.0), "b": Candidate("b", "HcssB", "k", 1.0, 0.0, 5.0),
              "c": Candidate("c", "HcssC", "k", 1.0, -3.0, 3.0)}
 HIDDEN = [("a", 0.3), ("a", 1.5), ("b", 0.4), ("b", 2.5), ("c", -1.2), ("c", 0.6)]
@@ -68,16 +69,28 @@ def simulate(pairs):
     return out
 
 
-def verdict(kind, k, work, packings=PACKINGS, probe_packings=PROBE_PACKINGS):
-    """One dataset diagnosed: kind 'null' or 'hidden', index k, against ``packings`` base packings of which the first
-    ``probe_packings`` carry the probes (the data are the same whatever the ensemble)."""
+def dataset(kind, k):
+    """(hidden effect or None, its strength, the measured values in the rows' units) of dataset ``k`` of ``kind``
+    ('null' or 'hidden'): a data packing no ensemble uses, and 3 % noise."""
     rng = np.random.default_rng(10 ** 7 + k + (0 if kind == "null" else 5 * 10 ** 6))
     effect, x = HIDDEN[k % len(HIDDEN)] if kind == "hidden" else (None, 0.0)
     truth = specimen((10 if kind == "null" else 20) * 10 ** 5 + k, {effect: {"k": x}} if effect else None)
+    return effect, x, truth * (1 + NOISE * rng.standard_normal(len(ROWS)))
+
+
+def ensemble_seeds(k, packings):
+    """Dataset k's base packings: its own, never another dataset's or a data packing (k < 1000)."""
+    return list(range(1000 * k + 1, 1000 * k + packings + 1))
+
+
+def verdict(kind, k, work, packings=PACKINGS, probe_packings=PROBE_PACKINGS):
+    """One dataset diagnosed: kind 'null' or 'hidden', index k, against ``packings`` base packings of which the first
+    ``probe_packings`` carry the probes (the data are the same whatever the ensemble)."""
+    effect, x, measured = dataset(kind, k)
     folder = work / f"{kind}-{k}"
-    synth.write_dataset(folder, synth.constructed_rows([r[:4] for r in ROWS], SI * truth * (1 + NOISE * rng.standard_normal(
-        len(ROWS))), NOISE, "constructed (closed-form bench)"))
-    seeds = list(range(1000 * k + 1, 1000 * k + packings + 1))
+    synth.write_dataset(folder, synth.constructed_rows([r[:4] for r in ROWS], SI * measured, NOISE,
+                                                       "constructed (closed-form bench)"))
+    seeds = ensemble_seeds(k, packings)
     s, = diagnose.diagnose_many([(folder, work / f"{kind}-{k}-d")], "test", seeds=seeds,
                                 probe_seeds=seeds[:probe_packings], simulator=simulate, catalogue=CATALOGUE,
                                 reports=False, progress=lambda *a: None)
@@ -123,7 +136,6 @@ def oracle(datasets, packings=PACKINGS):
     and the exact signatures; one-sided χ̄² for a and b (strength >= 0), χ²(1) for c, the same Bonferroni level as
     the diagnosis. Returns (false claims on the null datasets, {hidden case: top-1 right})."""
     from scipy import optimize
-    from diagnosis_calibration import PATTERN as pattern
     n, level = len(ROWS), diagnose.diagnosis.ALPHA / len(CATALOGUE)
     base = np.zeros((n, n))
     for g in range(3):
@@ -132,15 +144,12 @@ def oracle(datasets, packings=PACKINGS):
     claims, right = 0, {h: 0 for h in HIDDEN}
     for k in range(datasets):
         for kind in ("null", "hidden"):
-            rng = np.random.default_rng(10 ** 7 + k + (0 if kind == "null" else 5 * 10 ** 6))
-            effect, x = HIDDEN[k % len(HIDDEN)] if kind == "hidden" else (None, 0.0)
-            y = specimen((10 if kind == "null" else 20) * 10 ** 5 + k, {effect: {"k": x}} if effect else None)
-            y = y * (1 + NOISE * rng.standard_normal(n))
-            m = np.mean([specimen(s) for s in range(1000 * k + 1, 1000 * k + packings + 1)], axis=0)
+            effect, x, y = dataset(kind, k)
+            m = np.mean([specimen(s) for s in ensemble_seeds(k, packings)], axis=0)
             C0 = base * np.outer(m, m) + np.diag((NOISE * y) ** 2)
 
             def deviance(name, t):
-                d = m * pattern[name] * np.tanh(t)
+                d = m * PATTERN[name] * np.tanh(t)
                 C = C0 + SCALE ** 2 * np.outer(d, d)
                 r = y - m - d
                 return float(r @ np.linalg.solve(C, r) + np.linalg.slogdet(C)[1])
