@@ -47,14 +47,16 @@ def main():
                     help="the first data packing (above the pool: in no ensemble)")
     ap.add_argument("--nulls", type=int, default=0, help="null sets on the packings after the hidden ones")
     ap.add_argument("--refine", type=int, default=0)
+    ap.add_argument("--packings", type=int, default=8, help="base packings of each ensemble (bench/null_calibration.py)")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--out", required=True)
     a = ap.parse_args()
     if a.first_seed <= a.pool:
         ap.error(f"--first-seed {a.first_seed}: the data packings must lie above the pool 1..{a.pool}")
     root = Path(a.out).resolve()
+    tag = "" if a.packings == 8 else f"-P{a.packings}"   # another ensemble size writes beside, never over, the 8's
     catalogue = effects.catalogue_via_yade()
-    rotations = ensembles(a.pool, 8, 4, diagnose.PROBE_SEEDS)
+    rotations = ensembles(a.pool, a.packings, 4, diagnose.PROBE_SEEDS)
     cases = []
     for i, (name, x, noise) in enumerate(HIDDEN):
         for j in range(a.replicates):
@@ -70,7 +72,7 @@ def main():
     rows = []
     for r, seeds in rotations:
         mine = [(c, m) for c, m in zip(cases, made) if c[5][0] == r]
-        found = diagnose.diagnose_many([(m[0], root / "hidden-diagnosis" / c[0]) for c, m in mine], a.preset,
+        found = diagnose.diagnose_many([(m[0], root / f"hidden-diagnosis{tag}" / c[0]) for c, m in mine], a.preset,
                                        seeds=seeds, refine=a.refine, runs=root / "runs", workers=a.workers,
                                        reports=False, catalogue=catalogue, progress=None)
         for ((label, name, x, noise, seed, _), _), d in zip(mine, found):
@@ -84,7 +86,7 @@ def main():
     null_rows = []
     for r, seeds in rotations:
         mine = [(c, m) for c, m in zip(nulls, made[len(cases):]) if c[5][0] == r]
-        found = diagnose.diagnose_many([(m[0], root / "null-diagnosis" / c[0]) for c, m in mine], a.preset,
+        found = diagnose.diagnose_many([(m[0], root / f"null-diagnosis{tag}" / c[0]) for c, m in mine], a.preset,
                                        seeds=seeds, refine=a.refine, runs=root / "runs", workers=a.workers,
                                        reports=False, catalogue=catalogue, progress=None)
         for ((label, _, _, noise, seed, _), _), d in zip(mine, found):
@@ -93,14 +95,14 @@ def main():
                               "chi2_before": d["chi2_before"], "n": d["observations"]})
     t2 = time.time()
     n = len(rows)
-    summary = {"preset": a.preset, "replicates": a.replicates, "refine": a.refine, "synth_s": round(t1 - t0),
+    summary = {"preset": a.preset, "replicates": a.replicates, "refine": a.refine, "packings": a.packings, "synth_s": round(t1 - t0),
                "diagnose_s": round(t2 - t1), "datasets": n, "rows": rows}
     for key in ("top1", "in68", "in95"):
         k = sum(r[key] for r in rows)
         summary[key] = {"count": k, "rate": k / n, "range95": binomial_range(k, n)}
     summary["nulls"] = null_rows
     summary["null_claims"] = sum(bool(r["claimed"]) for r in null_rows)
-    write_json(root / f"hidden-coverage{'' if a.first_seed == FIRST_DATA_SEED else f'-from{a.first_seed}'}.json", summary)
+    write_json(root / f"hidden-coverage{'' if a.first_seed == FIRST_DATA_SEED else f'-from{a.first_seed}'}{tag}.json", summary)
     print("| case | claimed | fit (68 % / 95 %) | in 68 / 95 |")
     print("|---|---|---|---|")
     for r in rows:

@@ -37,13 +37,25 @@ NOISES = (0.02, 0.03, 0.04, 0.05)
 LEVELS = (0.05, 0.01, 0.0025)
 
 
+NESTED = 8   # an ensemble larger than this holds rotation r's ensemble of 8, so the two compare dataset by dataset
+
+
 def ensembles(pool, packings, rotations, probe_seeds):
-    """[(r, ensemble seeds)]: the probe seeds plus packings − len(probe_seeds) drawn from the rest of the pool."""
+    """[(r, ensemble seeds)]: the probe seeds plus packings − len(probe_seeds) drawn from the rest of the pool.
+
+    Above NESTED packings, rotation r's ensemble is its ensemble of NESTED (the draw of 2026-12-17, unchanged) plus
+    packings − NESTED more drawn from what is left (generator seeded with (r, packings))."""
     rest = [s for s in range(1, pool + 1) if s not in probe_seeds]
     out = []
     for r in range(1, rotations + 1):
-        drawn = np.random.default_rng(r).choice(rest, packings - len(probe_seeds), replace=False)
-        out.append((r, sorted(probe_seeds) + sorted(int(s) for s in drawn)))
+        first = min(packings, NESTED)
+        drawn = [int(s) for s in np.random.default_rng(r).choice(rest, first - len(probe_seeds), replace=False)]
+        if packings > NESTED:
+            left = [s for s in rest if s not in drawn]
+            if packings - first > len(left):
+                raise ValueError(f"--packings {packings}: the pool 1..{pool} holds only {first + len(left)} packings")
+            drawn += [int(s) for s in np.random.default_rng((r, packings)).choice(left, packings - first, replace=False)]
+        out.append((r, sorted(probe_seeds) + sorted(drawn)))
     return out
 
 
@@ -63,6 +75,7 @@ def main():
     ap.add_argument("--out", required=True)
     a = ap.parse_args()
     root = Path(a.out).resolve()
+    tag = "" if a.packings == 8 else f"-P{a.packings}"   # another ensemble size writes beside, never over, the 8's
     probe_seeds = diagnose.PROBE_SEEDS
     catalogue = effects.catalogue_via_yade()
     nulls = [(s, NOISES[i % len(NOISES)]) for i, s in enumerate(s for s in range(1, a.pool + 1) if s not in probe_seeds)]
@@ -74,7 +87,7 @@ def main():
     rows = []
     for r, seeds in ensembles(a.pool, a.packings, a.rotations, probe_seeds):
         todo = [(s, noise) for s, noise in nulls if s not in seeds]
-        found = diagnose.diagnose_many([(made[s][0], root / "diagnosis" / f"r{r}" / f"null-{s}") for s, _ in todo],
+        found = diagnose.diagnose_many([(made[s][0], root / f"diagnosis{tag}" / f"r{r}" / f"null-{s}") for s, _ in todo],
                                        a.preset, seeds=seeds, probe_seeds=probe_seeds, refine=a.refine,
                                        runs=root / "runs", workers=a.workers, reports=False, catalogue=catalogue,
                                        progress=None)
@@ -100,7 +113,7 @@ def main():
                "refine": a.refine, "synth_s": round(t1 - t0), "diagnose_s": round(t2 - t1), "all": tally(rows),
                "odd_data_seeds": tally([x for x in rows if x["data_seed"] % 2]),
                "even_data_seeds": tally([x for x in rows if not x["data_seed"] % 2]), "rows": rows}
-    write_json(root / "null-calibration.json", summary)
+    write_json(root / f"null-calibration{tag}.json", summary)
     for part in ("all", "odd_data_seeds", "even_data_seeds"):
         t = summary[part]
         print(f"{part}: {t['claims']} claims in {t['diagnoses']} diagnoses ({t['data_packings_claimed']} of "
