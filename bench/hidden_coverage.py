@@ -6,7 +6,8 @@ effect at a weak and a strong physical value, fixed 2026-12-15 with their reason
 data packings 41, 42, ... (beyond the null bench's pool 1..40, so in no ensemble), with the case's noise; case i,
 replicate j is diagnosed against the null bench's ensemble rotation 1 + (i + j) mod 4 (bench/null_calibration.py:
 the probe seeds 1-3 and five drawn from its pool), with the default probes and ``--refine`` rounds. Reported per
-dataset: top-1, claimed, the hidden effect's fit and intervals; overall: top-1 rate and the coverage of the 68 and
+dataset: top-1 (claimed first), ranked first (the best BIC, claimed or not), claimed, the hidden effect's fit and
+intervals; overall: top-1 rate and the coverage of the 68 and
 95 % intervals with their binomial 95 % ranges. The same OUT as the null bench shares its runs.
 
     python3 bench/hidden_coverage.py --preset test --replicates 3 --refine 0 --out /tmp/null-calibration
@@ -79,7 +80,8 @@ def main():
             fit = next(c for c in d["candidates"] if c["effects"] == [name])
             rows.append({"case": label, "effect": name, "strength": x, "noise": noise, "data_seed": seed,
                          "rotation": r, "claimed": d["claimed"], "strengths": d["strengths"],
-                         "top1": d["claimed"][:1] == [name], "fit": fit["strengths"][0], "interval68": fit["interval"],
+                         "top1": d["claimed"][:1] == [name], "ranked_first": d["candidates"][0]["effects"] == [name],
+                         "fit": fit["strengths"][0], "interval68": fit["interval"],
                          "interval95": fit["interval95"], "in68": fit["interval"][0] <= x <= fit["interval"][1],
                          "in95": fit["interval95"][0] <= x <= fit["interval95"][1], "p": fit["p_value"],
                          "chi2_before": d["chi2_before"], "chi2_after": d["chi2_after"], "n": d["observations"]})
@@ -95,9 +97,9 @@ def main():
                               "chi2_before": d["chi2_before"], "n": d["observations"]})
     t2 = time.time()
     n = len(rows)
-    summary = {"preset": a.preset, "replicates": a.replicates, "refine": a.refine, "packings": a.packings, "synth_s": round(t1 - t0),
-               "diagnose_s": round(t2 - t1), "datasets": n, "rows": rows}
-    for key in ("top1", "in68", "in95"):
+    summary = {"preset": a.preset, "replicates": a.replicates, "refine": a.refine, "packings": a.packings,
+               "synth_s": round(t1 - t0), "diagnose_s": round(t2 - t1), "datasets": n, "rows": rows}
+    for key in ("top1", "ranked_first", "in68", "in95"):
         k = sum(r[key] for r in rows)
         summary[key] = {"count": k, "rate": k / n, "range95": binomial_range(k, n)}
     summary["nulls"] = null_rows
@@ -109,7 +111,7 @@ def main():
         print(f"| {r['case']} | {', '.join(f'{e} {s:.3g}' for e, s in zip(r['claimed'], r['strengths'])) or 'none'} | "
               f"{r['fit']:.3g} ({r['interval68'][0]:.3g}-{r['interval68'][1]:.3g} / {r['interval95'][0]:.3g}-"
               f"{r['interval95'][1]:.3g}) | {'y' if r['in68'] else 'n'} / {'y' if r['in95'] else 'n'} |")
-    for key in ("top1", "in68", "in95"):
+    for key in ("top1", "ranked_first", "in68", "in95"):
         s = summary[key]
         print(f"{key}: {s['count']} of {n} ({s['rate']:.0%}; 95 % range {s['range95'][0]:.0%}-{s['range95'][1]:.0%})")
     for r in null_rows:
