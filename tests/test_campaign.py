@@ -2,6 +2,7 @@
 import json
 import os
 import time
+from pathlib import Path
 
 from extrudem import campaign, runtime
 
@@ -181,3 +182,25 @@ def test_a_second_command_on_a_busy_folder_is_refused_naming_the_lock(tmp_path):
     with results.exclusive([tmp_path, tmp_path / "."], "extrudem compare"):  # the kernel freed a killed holder's lock
         with results.exclusive([tmp_path], "extrudem compare"):  # and the same process may nest
             pass
+
+
+def test_datasets_of_the_same_model_inputs_share_their_runs_whatever_their_folder(tmp_path):
+    # a null bench diagnoses many datasets of one design (synth's: the same mixes and rheometer rows, so one digest
+    # in the run folder); a run made for the first dataset's folder is the run of every other's. A record written
+    # while the dataset's path still counted is the same job too. Without the digest the path tells the runs apart.
+    import dataclasses
+
+    from extrudem import data, study
+    observations = data.load_dataset(data.BUNDLED)[0]
+    model = study.Model("test", inputs="0123abcd")
+
+    def calibration(m, dataset):
+        return next(j for j in study.calibration_jobs(observations, m, tmp_path / "runs", dataset) if "M1" in j.name)
+    first, other = calibration(model, tmp_path / "null-4"), calibration(model, tmp_path / "null-39")
+    assert first.out == other.out and first.key() == other.key()
+    Path(first.out).mkdir(parents=True)
+    (Path(first.out) / "calibration.json").write_text("{}")
+    (Path(first.out) / campaign.JOB_RECORD).write_text(json.dumps([str(a) for a in first.args[:-1]] + ["<folder>"]))
+    assert other.done()  # the old record names null-4's path
+    bare = dataclasses.replace(model, inputs="")
+    assert calibration(bare, tmp_path / "null-4").key() != calibration(bare, tmp_path / "null-39").key()

@@ -43,16 +43,18 @@ class Job:
     result: str            # file name of the result inside ``out``
     argv: list = field(default=None)  # the full command; default: YADE with our plugin on ``script``
     estimate: float = 60.0  # [s] of wall time at one thread, for the time left
+    folders: tuple = FOLDER_OPTIONS  # options naming folders whose path is not part of what the result was made with
 
     def key(self):
         """What a result must have been made with to be this job's: its arguments, the folders aside."""
-        args = [str(a) for a in self.args]
-        return [a if k == 0 or args[k - 1] not in FOLDER_OPTIONS else "<folder>" for k, a in enumerate(args)]
+        return _masked(self.args, self.folders)
 
     def made_by(self):
-        """The arguments recorded in the job's folder (None: no record)."""
+        """The arguments recorded in the job's folder, the folders aside (None: no record). Masked again, so that a
+        record written when an option still counted (a dataset's path, before its digest named the run folder)
+        matches the job it was."""
         record = Path(self.out) / JOB_RECORD
-        return json.loads(record.read_text()) if record.is_file() else None
+        return _masked(json.loads(record.read_text()), self.folders) if record.is_file() else None
 
     def done(self):
         return (Path(self.out) / self.result).is_file() and self.made_by() == self.key()
@@ -66,6 +68,11 @@ class Job:
         """Done, but made by other code than ``version`` (default: this checkout's; or before the code was
         recorded)."""
         return self.done() and self.made_with() != (version or runtime.code_version())
+
+def _masked(args, folders):
+    args = [str(a) for a in args]
+    return [a if k == 0 or args[k - 1] not in folders else "<folder>" for k, a in enumerate(args)]
+
 
 
 @dataclass

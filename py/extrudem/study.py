@@ -76,6 +76,13 @@ def _common(model, mix, data_dir):
     return ["--mix", mix, "--preset", model.preset, "--seed", model.seed, "--data", str(data_dir)]
 
 
+def _folders(model):
+    """The job options whose path is no part of the result: with ``model.inputs`` the run folder names the digest
+    of all a run reads from its dataset, so datasets of the same mixes and rheometer rows (synth's, a null bench's)
+    share the runs whatever their folder; without it the dataset's path still tells them apart."""
+    return campaign.FOLDER_OPTIONS + (("--data",) if model.inputs else ())
+
+
 # Wall time of one calibration at one thread on the project's 2-core machine [s] (as the experiments'
 # estimate_s): the time left in progress bars and --dry-run.
 CALIBRATION_ESTIMATE_S = {"test": 10, "quick": 20, "paper": 7200}
@@ -86,7 +93,7 @@ def calibration_jobs(observations, model, out, data_dir):
     return [campaign.Job(f"calibrate {mix}", _script("calibrate.py"),
                          _common(model, mix, data_dir) + ["--out", root / f"calibration-{mix}"],
                          str(root / f"calibration-{mix}"), "calibration.json",
-                         estimate=CALIBRATION_ESTIMATE_S[model.preset])
+                         estimate=CALIBRATION_ESTIMATE_S[model.preset], folders=_folders(model))
             for mix in _mixes(needed(observations, model))]
 
 
@@ -125,7 +132,8 @@ def test_jobs(observations, model, out, data_dir, planning=False):
             jobs.append(campaign.Job(f"{e.folder(key).replace('-', ' ')} {model.tag}", _script(e.script),
                                      _common(model, key[0], data_dir) + e.arguments(key, model)
                                      + ["--comp-factor", factor(key[0], e), "--out", folder] + extra,
-                                     str(folder), e.result_file, estimate=e.estimate_s[model.preset]))
+                                     str(folder), e.result_file, estimate=e.estimate_s[model.preset],
+                                     folders=_folders(model)))
     return jobs
 
 
