@@ -104,6 +104,16 @@ def test_two_hidden_effects_are_both_claimed():
     assert set(r.claimed) == {"a-bulk", "d-mix"}, r.verdict
 
 
+def test_a_claimed_pair_names_the_best_single_effect_first():
+    # d-mix strong, a-bulk weaker: d-mix alone is the best single fit, a-bulk the addition, so d-mix comes first
+    # although the catalogue lists a-bulk first (the claim's first effect is what a user adds first)
+    obs, base, sigma, sigs = problem({"a-bulk": 0.4, "d-mix": 2.0}, 3, [1.0, 2.0])
+    r = diagnosis.rank(likelihood(obs, base, sigma), sigs)
+    assert len(r.claimed) == 2 and r.claimed[0] == r.singles[0].effects[0] == "d-mix", r.verdict
+    assert dict(zip(r.claimed, r.strengths)) == dict(zip(r.pairs[0].effects, r.pairs[0].strengths))
+    assert r.verdict.startswith("Two effects together explain the residuals: d-mix at")
+
+
 def test_a_second_effect_too_weak_to_separate_is_named_as_such():
     obs, base, sigma, sigs = problem({"a-bulk": 0.8, "d-mix": 0.05}, 3, [1.0, 2.0])
     r = diagnosis.rank(likelihood(obs, base, sigma), sigs)

@@ -317,11 +317,14 @@ def rank(likelihood, responses, alpha=ALPHA):
                             f"{out.unseparated}, lowers the deviance by only {best.deviance - second.deviance:.1f} "
                             f"(p = {second.p_value(best.deviance, 1):.2g}, needed < {level:.2g}).")
         if p2 < level and pair.bic < best.bic:
-            out.claimed, out.strengths = pair.effects, pair.strengths
+            # the best single effect first, the one its pair adds second (the verdict's "second effect")
+            order = sorted(range(2), key=lambda i: pair.effects[i] != best.effects[0])
+            out.claimed = tuple(pair.effects[i] for i in order)
+            out.strengths = tuple(pair.strengths[i] for i in order)
             rivals = [f for f in pairs[1:] if f.bic - pair.bic < BIC_SEPARATION]
             out.indistinct = sorted({e for f in rivals for e in f.effects} - set(pair.effects))
             out.verdict = ("Two effects together explain the residuals: " + " and ".join(
-                f"{e} at {s:.3g}" for e, s in zip(pair.effects, pair.strengths))
+                f"{e} at {s:.3g}" for e, s in zip(out.claimed, out.strengths))
                 + f": χ² {pair.baseline_chi2:.1f} → {pair.chi2:.1f} (the second effect: p = {p2:.2g} over "
                 f"{best.effects[0]} alone).")
             if rivals:
