@@ -79,38 +79,6 @@ def test_a_response_interpolates_through_zero_on_either_side_and_its_uncertainty
     assert (r.low, r.high) == (-1.0, 2.0)
 
 
-def test_each_strength_of_a_response_is_known_to_its_own_probes_degrees_of_freedom():
-    # probes at 1 (2 dof), 2 and 3 (7 dof: refined on 8 packings), equal scale variances: between 2 and 3 the
-    # response is theirs alone (7), between 1 and 2 the two estimates' errors add as fully correlated, so with equal
-    # scales 1/sqrt(nu) is interpolated linearly; at 0 the nearer probe's (1: 2 dof)
-    deltas = [[1.0, 1.0], [2.0, 2.0], [3.0, 3.0]]
-    r = ensemble.Response("x", [3.0, 1.0, 2.0], deltas, np.zeros((3, 2)), np.full((3, 2), 0.04), [7.0, 2.0, 7.0])
-    assert r(1.0)[3] == pytest.approx(2.0) and r(2.0)[3] == pytest.approx(7.0) and r(2.5)[3] == pytest.approx(7.0)
-    assert r(0.5)[3] == pytest.approx(2.0)
-    assert r(1.5)[3] == pytest.approx(1 / (0.5 / math.sqrt(2) + 0.5 / math.sqrt(7)) ** 2)
-    # probes made on more packings know their scale to more degrees of freedom (P - 1, before pooling over runs)
-    rng = np.random.default_rng(3)
-    base = {s: 100 + rng.standard_normal(4) for s in range(1, 9)}
-    probes = {x: {s: base[s] * (1 + 0.1 * x * (1 + 0.3 * rng.standard_normal())) for s in seeds}
-              for x, seeds in ((1.0, (1, 2, 3)), (2.0, tuple(range(1, 9))))}
-    fitted = ensemble.Response.from_runs("x", base, probes)
-    assert fitted(1.0)[3] == pytest.approx(2.0) and fitted(2.0)[3] == pytest.approx(7.0)
-
-
-def test_a_probe_on_more_packings_keeps_its_mean_on_the_packings_every_probe_shares():
-    # change C': a refined probe on 8 packings and a first probe on 3; packings 4-8 respond twice as strongly. The
-    # mean signature of both is over packings 1-3 (so the two differ by the effect alone); the extra packings
-    # widen the refined probe's variances (they respond differently), they do not move its mean
-    base = {s: np.full(2, 100.0) for s in range(1, 9)}
-    gain = {s: 1.0 if s <= 3 else 2.0 for s in range(1, 9)}
-    probes = {1.0: {s: base[s] + 10.0 * gain[s] for s in (1, 2, 3)},
-              2.0: {s: base[s] + 20.0 * gain[s] for s in range(1, 9)}}
-    r = ensemble.Response.from_runs("x", base, probes)
-    assert r(1.0)[0] == pytest.approx([10.0, 10.0]) and r(2.0)[0] == pytest.approx([20.0, 20.0])
-    assert r(1.5)[0] == pytest.approx([15.0, 15.0])
-    assert np.all(r(2.0)[2] > r(1.0)[2])
-
-
 @pytest.mark.parametrize("hidden,value", [("a-bulk", 0.6), ("b-early", 1.3), ("c-walls", 0.8), ("d-mix", 1.1)])
 def test_a_hidden_effect_is_ranked_first_and_its_strength_found(hidden, value):
     obs, base, sigma, sigs = problem({hidden: value}, 7, [1.0, 2.0])

@@ -18,9 +18,8 @@ defaults to ``out``), shared by every dataset diagnosed with the same ``runs`` f
    the ``probe_seeds`` packings of the base (common random numbers): the signature and its own uncertainty;
 3. ``refine`` rounds: for the best candidate still in the running (p < 0.05), probes at the grid point nearest
    its fitted strength and at its two neighbours, on the probe grid refined to half its spacing in round 1, a
-   quarter in round 2, ... (so that datasets whose fits lie close share these runs), each on every base packing:
-   the response is known where the data point, its curvature too, and to the base's P − 1 degrees of freedom
-   (docs/diagnosis.md, change C); a claimed pair is run together once.
+   quarter in round 2, ... (so that datasets whose fits lie close share these runs): the response is known
+   where the data point, its curvature too; a claimed pair is run together once.
 
 Then the comparison reports of the base and of the model with the claimed effects, the ledger of the two
 versions with their error plot, and ``diagnosis.html`` / ``diagnosis.json``.
@@ -232,11 +231,11 @@ def _first_batch(cases, probe_seeds, names, catalogue):
             [c.model(s, catalogue[n].spec(n, x)) for n in names for x in catalogue[n].strengths for s in probe_seeds]]
 
 
-def _statistics(c, done, names, catalogue, tolerance):
+def _statistics(c, done, probe_seeds, names, catalogue, tolerance):
     """The case's ensemble, likelihood, responses and ranking from the runs so far."""
     base = {s: done.get(c, c.model(s)) for s in c.seeds}
-    probed = {n: {x: {s: done.get(c, c.model(s, catalogue[n].spec(n, x))) for s in packings}
-                  for x, packings in c.probes[n].items()} for n in names}
+    probed = {n: {x: {s: done.get(c, c.model(s, catalogue[n].spec(n, x))) for s in probe_seeds}
+                  for x in c.probes[n]} for n in names}
     every = list(base.values()) + [p for n in probed.values() for x in n.values() for p in x.values()]
     c.keep = np.all(np.isfinite(every), axis=0)
     c.obs = [o for o, k in zip(c.used, c.keep) if k]
@@ -259,11 +258,11 @@ def _statistics(c, done, names, catalogue, tolerance):
 
 def _diagnose(cases, done, probe_seeds, names, catalogue, tolerance, refine, most_packings):
     for c in cases:
-        c.probes = {n: dict.fromkeys(catalogue[n].strengths, tuple(probe_seeds)) for n in names}  # strength: packings
+        c.probes = {n: dict.fromkeys(catalogue[n].strengths) for n in names}
         c.probe_seeds = tuple(probe_seeds)
     done(_first_batch(cases, probe_seeds, names, catalogue))
     for c in cases:
-        _statistics(c, done, names, catalogue, tolerance)
+        _statistics(c, done, probe_seeds, names, catalogue, tolerance)
     if most_packings:  # as many base packings as the data's uncertainty asks for (one more batch)
         for c in cases:
             c.packings_needed, c.packing_share = ensemble.packings_needed(c.sigma_meas, c.scatter, c.p0,
@@ -271,7 +270,7 @@ def _diagnose(cases, done, probe_seeds, names, catalogue, tolerance, refine, mos
             c.seeds = list(range(1, max(len(c.seeds), c.packings_needed) + 1))
         if done([(c, c.model(s)) for c in cases for s in c.seeds]):
             for c in cases:
-                _statistics(c, done, names, catalogue, tolerance)
+                _statistics(c, done, probe_seeds, names, catalogue, tolerance)
     for level in range(1, refine + 1):  # probes where the data point, on a grid halved each round
         asked = []
         for c in cases:
@@ -280,13 +279,12 @@ def _diagnose(cases, done, probe_seeds, names, catalogue, tolerance, refine, mos
                 u = catalogue[n].coordinate
                 for x in catalogue[n].refined(f.strengths[0], level):
                     if all(abs(u(x) - u(y)) > SAME_PROBE for y in c.probes[n]):
-                        # on every base packing: the contender's signature then known to P - 1 degrees of freedom
-                        c.probes[n][x] = tuple(c.seeds)
-                        asked += [(c, c.model(s, catalogue[n].spec(n, x))) for s in c.seeds]
+                        c.probes[n][x] = None
+                        asked += [(c, c.model(s, catalogue[n].spec(n, x))) for s in probe_seeds]
         if not done(asked):
             break
         for c in {id(c): c for c, _ in asked}.values():
-            _statistics(c, done, names, catalogue, tolerance)
+            _statistics(c, done, probe_seeds, names, catalogue, tolerance)
     for c in cases:
         r = c.ranking
         if len(r.claimed) == 2:  # the pair run together, on the probe packings: its own prediction for the ledger
@@ -383,7 +381,7 @@ one speed and no trend with speed is tested.</p>
 differences and their uncertainty); ranked by BIC = deviance + k ln N.
 Claimed only when the likelihood-ratio p-value is below {alpha}/number of candidates.</p>{candidates}
 <h2>Pairs</h2>{pairs}
-<h2>Probes and ledger</h2><p>Base packings {seeds}; the first probes on packings {probe_seeds}, refinement's on every base packing.</p>{probes}<img src="ledger.png" alt="error against model version">{versions}
+<h2>Probes and ledger</h2><p>Base packings {seeds}; every probe on packings {probe_seeds}.</p>{probes}<img src="ledger.png" alt="error against model version">{versions}
 <p>Comparison reports: {reports}</p><p>{seconds} s.</p>
 <script>window.addEventListener("load", () => {{
   const broken = [...document.images].filter(i => !(i.complete && i.naturalWidth > 0)).map(i => i.getAttribute("src"));

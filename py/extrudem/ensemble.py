@@ -198,16 +198,14 @@ def estimate_scatter(Y, groups=None, quantities=None):
 class Response:
     """How the ensemble moves with one effect's strength: probe strengths (non-zero, either sign), the mean paired
     difference to the base at each (m, N), its variance as a prediction of one more specimen (m, N) across the
-    signature, the relative variance of the specimen's scale along it (m, N; one value per run: a run's
-    packing scales the whole signature of that run; None: 0), and the degrees of freedom that scale variance is
-    known to (one per probe, (m,), or one for all; None: known exactly). Between two probes the response is theirs
-    interpolated, so it is known to the lesser of their two degrees of freedom, not to the least of all probes'."""
+    signature, and the relative variance of the specimen's scale along it (m, N; one value per run: a run's
+    packing scales the whole signature of that run; None: 0)."""
     effect: str
     strengths: np.ndarray
     deltas: np.ndarray
     variances: np.ndarray
     scales: np.ndarray = None
-    scale_dof: np.ndarray = None
+    scale_dof: float = None
 
     def __post_init__(self):
         order = np.argsort(self.strengths)
@@ -216,8 +214,8 @@ class Response:
         self.variances = np.asarray(self.variances, float).reshape(self.deltas.shape)[order]
         self.scales = (np.zeros(self.deltas.shape) if self.scales is None
                        else np.asarray(self.scales, float).reshape(self.deltas.shape)[order])
-        self.scale_dof = np.broadcast_to(np.asarray(math.inf if self.scale_dof is None else self.scale_dof, float),
-                                         self.strengths.shape)[order].copy()
+        if self.scale_dof is None:
+            self.scale_dof = math.inf
         if np.any(self.strengths == 0):
             raise ValueError(f"{self.effect}: a probe at strength 0 is the base model itself")
         self._x = np.concatenate([self.strengths[self.strengths < 0], [0.0], self.strengths[self.strengths > 0]])
@@ -226,10 +224,9 @@ class Response:
         self._y = np.vstack([self.deltas[:split], zero, self.deltas[split:]])
         self._s = np.sqrt(np.vstack([self.variances[:split], zero, self.variances[split:]]))
         # a relative scale: at strength 0 it multiplies a zero signature, so the nearer probe's value stands there
-        near = split - 1 if split > 0 and (split == len(self.scales) or
-                                           -self.strengths[split - 1] < self.strengths[split]) else split
-        self._a = np.vstack([self.scales[:split], self.scales[near][None, :], self.scales[split:]])
-        self._dof = np.concatenate([self.scale_dof[:split], [self.scale_dof[near]], self.scale_dof[split:]])
+        near = self.scales[split - 1 if split > 0 and (split == len(self.scales) or
+                                                       -self.strengths[split - 1] < self.strengths[split]) else split]
+        self._a = np.vstack([self.scales[:split], near[None, :], self.scales[split:]])
 
     @classmethod
     def from_runs(cls, effect, base_by_seed, probes, groups=None):
@@ -237,20 +234,14 @@ class Response:
         two each. Run by run (``groups``), relative to the base's mean, each packing's paired difference u_p is split
         into its scale along the mean signature δ, a_p = u_p·δ / δ·δ (mean 1), and the rest, orthogonal to δ: the
         scales' variance (less the part the rest's noise puts along δ) is the run's ``scales`` (the runs' values pooled
-        toward their common level on a log scale, :func:`_shrunk`, which also gives each probe's ``scale_dof``), the rest's variance
+        toward their common level on a log scale, :func:`_shrunk`, which also gives ``scale_dof``), the rest's variance
         pooled over the run's observations (n − 1 of its directions) its ``variances``. Both are counted
-        (1 + 1/M) times: the measured specimen's own response and our mean's error (module doc). A run of one
-        observation has only the scale, kept as its variance. A probe may run on more packings than another
-        (refinement runs on every base packing): its variances are estimated on all of them, to their own degrees of
-        freedom, but its mean signature on the M packings every probe shares (change C′, docs/diagnosis.md), so that
-        the response interpolated between two probes is not jagged by their different packings."""
+        (1 + 1/P_j) times: the measured specimen's own response and our mean's error (module doc). A run of one
+        observation has only the scale, kept as its variance."""
         mean = np.abs(np.mean(list(base_by_seed.values()), axis=0))
         mean = np.where(mean > 0, mean, 1.0)
         labels = _labels(groups, len(mean))
         xs, ds, vs, sc, dofs = [], [], [], [], []
-        # every probe's mean over the packings all probes share (common random numbers across strengths: neighbouring
-        # probes differ by the effect, not by their packings); a probe's further packings only sharpen its variances
-        common = sorted(set.intersection(*(set(runs) for runs in probes.values()))) if probes else []
         for x, runs in sorted(probes.items()):
             if len(runs) < 2:
                 raise ValueError(f"{effect} at {x:g}: a signature's uncertainty needs at least 2 packings, got {len(runs)}")
@@ -278,15 +269,13 @@ class Response:
                 for idx, v in zip(scaled, pooled):
                     along[idx] = v
             xs.append(x)
-            seeds = sorted(runs)
-            ds.append(diff[[seeds.index(q) for q in common]].mean(axis=0) if len(common) >= 2 else diff.mean(axis=0))
-            M = len(common) if len(common) >= 2 else P   # the packings our mean is over
+            ds.append(diff.mean(axis=0))
             # one more specimen's paired difference about our mean: its own interaction with the effect (the
             # packings respond differently) and our mean's error
-            vs.append(across * mean ** 2 * (1.0 + 1.0 / M))
-            sc.append(along * (1.0 + 1.0 / M))
+            vs.append(across * mean ** 2 * (1.0 + 1.0 / P))
+            sc.append(along * (1.0 + 1.0 / P))
             dofs.append(dof)
-        return cls(effect, xs, ds, vs, sc, dofs)
+        return cls(effect, xs, ds, vs, sc, min(dofs))
 
     @property
     def low(self):
@@ -303,21 +292,7 @@ class Response:
         w = (x - self._x[k]) / (self._x[k + 1] - self._x[k])
         return (self._y[k] + w * (self._y[k + 1] - self._y[k]),
                 ((1 - w) * self._s[k] + w * self._s[k + 1]) ** 2,
-                (1 - w) * self._a[k] + w * self._a[k + 1], self._interpolated_dof(k, w))
-
-    def _interpolated_dof(self, k, w):
-        """The degrees of freedom of the scale variance interpolated between probes k and k + 1, (1 − w) a_k + w a_{k+1}:
-        Welch–Satterthwaite with the two estimates' errors taken as fully correlated (they share packings), so their
-        standard errors a/√ν add. The probes' own ν at the probes, between them continuous and never above the
-        greater of the two."""
-        a = np.array([np.mean(self._a[k]), np.mean(self._a[k + 1])])
-        dof = self._dof[k:k + 2]
-        if not np.all(np.isfinite(dof)):
-            return float(np.min(dof))
-        weights = np.array([1 - w, w])
-        if weights @ a <= 0:
-            return float(np.min(dof))
-        return float((weights @ a / (weights @ (a / np.sqrt(dof)))) ** 2)
+                (1 - w) * self._a[k] + w * self._a[k + 1], self.scale_dof)
 
 
 def _solve(K, v):
