@@ -28,9 +28,14 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from extrudem import diagnose, effects, synth  # noqa: E402
 from extrudem.results import write_json  # noqa: E402
 from hidden_campaign import HIDDEN  # noqa: E402
-from null_calibration import NOISES, ensembles  # noqa: E402
+from null_calibration import NOISES, PACKINGS, ensembles, size_tag  # noqa: E402
 
 FIRST_DATA_SEED = 41
+
+
+def summary_path(root, first_seed, packings):
+    return Path(root) / (f"hidden-coverage{'' if first_seed == FIRST_DATA_SEED else f'-from{first_seed}'}"
+                         f"{size_tag(packings)}.json")
 
 
 def binomial_range(k, n):
@@ -48,14 +53,15 @@ def main():
                     help="the first data packing (above the pool: in no ensemble)")
     ap.add_argument("--nulls", type=int, default=0, help="null sets on the packings after the hidden ones")
     ap.add_argument("--refine", type=int, default=0)
-    ap.add_argument("--packings", type=int, default=8, help="base packings of each ensemble (bench/null_calibration.py)")
+    ap.add_argument("--packings", type=int, default=PACKINGS,
+                    help="base packings of each ensemble (bench/null_calibration.py)")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--out", required=True)
     a = ap.parse_args()
     if a.first_seed <= a.pool:
         ap.error(f"--first-seed {a.first_seed}: the data packings must lie above the pool 1..{a.pool}")
     root = Path(a.out).resolve()
-    tag = "" if a.packings == 8 else f"-P{a.packings}"   # another ensemble size writes beside, never over, the 8's
+    tag = size_tag(a.packings)
     catalogue = effects.catalogue_via_yade()
     rotations = ensembles(a.pool, a.packings, 4, diagnose.PROBE_SEEDS)
     cases = []
@@ -104,7 +110,7 @@ def main():
         summary[key] = {"count": k, "rate": k / n, "range95": binomial_range(k, n)}
     summary["nulls"] = null_rows
     summary["null_claims"] = sum(bool(r["claimed"]) for r in null_rows)
-    write_json(root / f"hidden-coverage{'' if a.first_seed == FIRST_DATA_SEED else f'-from{a.first_seed}'}{tag}.json", summary)
+    write_json(summary_path(root, a.first_seed, a.packings), summary)
     print("| case | claimed | fit (68 % / 95 %) | in 68 / 95 |")
     print("|---|---|---|---|")
     for r in rows:

@@ -38,6 +38,16 @@ LEVELS = (0.05, 0.01, 0.0025)
 
 
 NESTED = 8   # an ensemble larger than this holds rotation r's ensemble of 8, so the two compare dataset by dataset
+PACKINGS = 8  # the base ensemble's size by default; another size's results are written beside its, never over them
+
+
+def size_tag(packings):
+    """The part of a result's name that tells an ensemble size other than PACKINGS."""
+    return "" if packings == PACKINGS else f"-P{packings}"
+
+
+def summary_path(root, packings):
+    return Path(root) / f"null-calibration{size_tag(packings)}.json"
 
 
 def ensembles(pool, packings, rotations, probe_seeds):
@@ -68,14 +78,14 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--preset", default="test")
     ap.add_argument("--pool", type=int, default=40, help="packing seeds 1..POOL")
-    ap.add_argument("--packings", type=int, default=8, help="base packings of each ensemble")
+    ap.add_argument("--packings", type=int, default=PACKINGS, help="base packings of each ensemble")
     ap.add_argument("--rotations", type=int, default=4)
     ap.add_argument("--refine", type=int, default=2)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--out", required=True)
     a = ap.parse_args()
     root = Path(a.out).resolve()
-    tag = "" if a.packings == 8 else f"-P{a.packings}"   # another ensemble size writes beside, never over, the 8's
+    tag = size_tag(a.packings)
     probe_seeds = diagnose.PROBE_SEEDS
     catalogue = effects.catalogue_via_yade()
     nulls = [(s, NOISES[i % len(NOISES)]) for i, s in enumerate(s for s in range(1, a.pool + 1) if s not in probe_seeds)]
@@ -113,7 +123,7 @@ def main():
                "refine": a.refine, "synth_s": round(t1 - t0), "diagnose_s": round(t2 - t1), "all": tally(rows),
                "odd_data_seeds": tally([x for x in rows if x["data_seed"] % 2]),
                "even_data_seeds": tally([x for x in rows if not x["data_seed"] % 2]), "rows": rows}
-    write_json(root / f"null-calibration{tag}.json", summary)
+    write_json(summary_path(root, a.packings), summary)
     for part in ("all", "odd_data_seeds", "even_data_seeds"):
         t = summary[part]
         print(f"{part}: {t['claims']} claims in {t['diagnoses']} diagnoses ({t['data_packings_claimed']} of "

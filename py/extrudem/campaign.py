@@ -69,10 +69,10 @@ class Job:
         recorded)."""
         return self.done() and self.made_with() != (version or runtime.code_version())
 
+
 def _masked(args, folders):
     args = [str(a) for a in args]
     return [a if k == 0 or args[k - 1] not in folders else "<folder>" for k, a in enumerate(args)]
-
 
 
 @dataclass
