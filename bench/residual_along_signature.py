@@ -1,0 +1,77 @@
+"""Is the likelihood's covariance right along an effect's signature, on YADE's hidden data?
+
+For every hidden dataset of bench/hidden_coverage.py (the eight cases × 3 on packings FIRST..), with the effect's
+signature at the hidden strength measured on the probe packings (bench/interpolation_check.py's runs), the residual
+r = data − (ensemble mean + Δ(x)) should have, along the direction w = C⁻¹Δ that the strength's fit reads, the
+variance wᵀCw that the likelihood gives it (C at the estimated scales, with the signature's own variance at x): then
+z = wᵀr / √(wᵀCw) is a standard normal draw, and the fit's 68 % interval holds the truth about 68 % of the time. A
+variance of z above 1 is the width the intervals lack (√var z). Reported per case and over all.
+
+    python3 bench/residual_along_signature.py --out /tmp/null-calibration --first-seed 325 [--first-seed 349 ...]
+"""
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "py"))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from extrudem import diagnose, diagnosis, effects  # noqa: E402
+from extrudem.results import write_json  # noqa: E402
+from hidden_campaign import HIDDEN  # noqa: E402
+from null_calibration import PACKINGS, ensembles  # noqa: E402
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--preset", default="test")
+    ap.add_argument("--pool", type=int, default=40)
+    ap.add_argument("--packings", type=int, default=PACKINGS)
+    ap.add_argument("--replicates", type=int, default=3)
+    ap.add_argument("--first-seed", type=int, action="append", required=True)
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--out", required=True)
+    a = ap.parse_args()
+    root = Path(a.out).resolve()
+    probe_seeds = diagnose.PROBE_SEEDS
+    catalogue = diagnose.probes(effects.catalogue_via_yade())
+    names = sorted(catalogue)
+    rotations = ensembles(a.pool, a.packings, 4, probe_seeds)
+    done = diagnose.Runs(diagnose.YadeSimulator(root / "runs", a.workers, progress=None))
+    rows = []
+    for first in a.first_seed:
+        for i, (name, x, _) in enumerate(HIDDEN):
+            for j in range(a.replicates):
+                label = f"{name}={x:g}-{first + a.replicates * i + j}"
+                c = diagnose.Case(root / "hidden" / label, root / "along" / label, a.preset, rotations[(i + j) % 4][1])
+                diagnose._diagnose([c], done, probe_seeds, names, catalogue, 0.1, 0, None)
+                spec = catalogue[name].spec(name, x)
+                done([(c, c.model(s, spec)) for s in probe_seeds])
+                delta = np.mean([done.get(c, c.model(s, spec))[c.keep] - done.get(c, c.model(s))[c.keep]
+                                 for s in probe_seeds], axis=0)
+                _, variance, scale, _ = c.responses[name](x)
+                lik = c.likelihood
+                C = np.diag(lik.var_meas + variance) + lik.inflate * lik.scatter.absolute(lik.mean)
+                for r in lik.scatter.runs:  # the specimen's scale along the signature, run by run
+                    C[np.ix_(r.index, r.index)] += scale[r.index][0] * np.outer(delta[r.index], delta[r.index])
+                residual = diagnosis.Measured(c.obs).residuals(c.p0 + delta)
+                w = np.linalg.solve(C, delta)
+                z = float(w @ residual) / float(np.sqrt(w @ delta))
+                rows.append({"case": label, "effect": name, "strength": x, "z": z,
+                             "signature_over_sigma": float(np.sqrt(delta @ w))})
+                print(f"{label}: z {z:+.2f} (signature {rows[-1]['signature_over_sigma']:.2f} in its own σ)", flush=True)
+    z = np.array([r["z"] for r in rows])
+    summary = {"rows": rows, "var_z": float(z.var(ddof=0) + z.mean() ** 2), "mean_z": float(z.mean()),
+               "inside_1": float(np.mean(np.abs(z) <= 1)), "inside_2": float(np.mean(np.abs(z) <= 1.96))}
+    for e in sorted({r["effect"] for r in rows}):
+        ze = np.array([r["z"] for r in rows if r["effect"] == e])
+        summary[e] = {"n": len(ze), "mean_z": float(ze.mean()), "mean_z2": float(np.mean(ze ** 2))}
+        print(f"{e}: n {len(ze)}, mean z {ze.mean():+.2f}, mean z² {np.mean(ze ** 2):.2f}")
+    print(f"all {len(z)}: mean z {z.mean():+.2f}, mean z² {summary['var_z']:.2f}, |z| <= 1 in {summary['inside_1']:.0%}, "
+          f"<= 1.96 in {summary['inside_2']:.0%}")
+    write_json(root / f"residual-along-signature-{'-'.join(map(str, a.first_seed))}.json", summary)
+
+
+if __name__ == "__main__":
+    main()
