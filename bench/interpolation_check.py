@@ -44,30 +44,49 @@ def in_coordinate(response, u):
     return lambda x: warped(u(x))
 
 
-def main():
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+def arguments(description):
+    """The options both signature benches share (this one and bench/residual_along_signature.py)."""
+    ap = argparse.ArgumentParser(description=description)
     ap.add_argument("--preset", default="test")
     ap.add_argument("--pool", type=int, default=40)
     ap.add_argument("--packings", type=int, default=PACKINGS)
-    ap.add_argument("--first-seed", type=int, default=325, help="the hidden data of bench/hidden_coverage.py")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--out", required=True)
+    return ap
+
+
+class Signatures:
+    """The null bench's ensembles and runs under OUT, and a hidden dataset diagnosed (no refinement) beside the
+    effect's signature at its true strength, measured on the probe packings (runs made if missing)."""
+
+    def __init__(self, a, progress=print):
+        self.root, self.preset = Path(a.out).resolve(), a.preset
+        self.catalogue = diagnose.probes(effects.catalogue_via_yade())
+        self.rotations = ensembles(a.pool, a.packings, 4, diagnose.PROBE_SEEDS)
+        self.done = diagnose.Runs(diagnose.YadeSimulator(self.root / "runs", a.workers, progress=progress))
+
+    def case(self, label, rotation, name, x, folder):
+        """(the diagnosed case, the measured mean paired difference at x on the probe packings)."""
+        seeds, done = diagnose.PROBE_SEEDS, self.done
+        c = diagnose.Case(self.root / "hidden" / label, self.root / folder / label, self.preset,
+                          self.rotations[rotation % len(self.rotations)][1])
+        diagnose._diagnose([c], done, seeds, sorted(self.catalogue), self.catalogue, 0.1, 0, None)
+        spec = self.catalogue[name].spec(name, x)
+        done([(c, c.model(s, spec)) for s in seeds])
+        return c, np.mean([done.get(c, c.model(s, spec))[c.keep] - done.get(c, c.model(s))[c.keep] for s in seeds],
+                          axis=0)
+
+
+def main():
+    ap = arguments(__doc__.split("\n\n")[0])
+    ap.add_argument("--first-seed", type=int, default=325, help="the hidden data of bench/hidden_coverage.py")
     a = ap.parse_args()
-    root = Path(a.out).resolve()
-    probe_seeds = diagnose.PROBE_SEEDS
-    catalogue = diagnose.probes(effects.catalogue_via_yade())
-    names = sorted(catalogue)
-    rotations = ensembles(a.pool, a.packings, 4, probe_seeds)
-    done = diagnose.Runs(diagnose.YadeSimulator(root / "runs", a.workers, progress=print))
+    bench = Signatures(a)
+    root, catalogue = bench.root, bench.catalogue
     rows = []
     for i, (name, x, _) in enumerate(HIDDEN):
         label = f"{name}={x:g}-{a.first_seed + 3 * i}"      # replicate 0 of case i: rotation i mod 4
-        c = diagnose.Case(root / "hidden" / label, root / "interpolation" / label, a.preset, rotations[i % 4][1])
-        diagnose._diagnose([c], done, probe_seeds, names, catalogue, 0.1, 0, None)
-        spec = catalogue[name].spec(name, x)
-        done([(c, c.model(s, spec)) for s in probe_seeds])
-        measured = np.mean([done.get(c, c.model(s, spec))[c.keep] - done.get(c, c.model(s))[c.keep]
-                            for s in probe_seeds], axis=0)
+        c, measured = bench.case(label, i, name, x, "interpolation")
         sigma = c.likelihood.sigma()
         lik = ensemble.Likelihood(Values(c.p0 + measured), c.sigma_meas, c.p0, c.scatter,
                                   deviations=c.likelihood.deviations)

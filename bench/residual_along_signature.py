@@ -9,7 +9,6 @@ variance of z above 1 is the width the intervals lack (√var z). Reported per c
 
     python3 bench/residual_along_signature.py --out /tmp/null-calibration --first-seed 325 [--first-seed 349 ...]
 """
-import argparse
 import sys
 from pathlib import Path
 
@@ -17,39 +16,24 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "py"))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from extrudem import diagnose, diagnosis, effects  # noqa: E402
+from extrudem import diagnosis  # noqa: E402
 from extrudem.results import write_json  # noqa: E402
 from hidden_campaign import HIDDEN  # noqa: E402
-from null_calibration import PACKINGS, ensembles  # noqa: E402
+from interpolation_check import Signatures, arguments  # noqa: E402
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--preset", default="test")
-    ap.add_argument("--pool", type=int, default=40)
-    ap.add_argument("--packings", type=int, default=PACKINGS)
+    ap = arguments(__doc__.split("\n\n")[0])
     ap.add_argument("--replicates", type=int, default=3)
     ap.add_argument("--first-seed", type=int, action="append", required=True)
-    ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument("--out", required=True)
     a = ap.parse_args()
-    root = Path(a.out).resolve()
-    probe_seeds = diagnose.PROBE_SEEDS
-    catalogue = diagnose.probes(effects.catalogue_via_yade())
-    names = sorted(catalogue)
-    rotations = ensembles(a.pool, a.packings, 4, probe_seeds)
-    done = diagnose.Runs(diagnose.YadeSimulator(root / "runs", a.workers, progress=None))
+    bench = Signatures(a, progress=None)
     rows = []
     for first in a.first_seed:
         for i, (name, x, _) in enumerate(HIDDEN):
             for j in range(a.replicates):
                 label = f"{name}={x:g}-{first + a.replicates * i + j}"
-                c = diagnose.Case(root / "hidden" / label, root / "along" / label, a.preset, rotations[(i + j) % 4][1])
-                diagnose._diagnose([c], done, probe_seeds, names, catalogue, 0.1, 0, None)
-                spec = catalogue[name].spec(name, x)
-                done([(c, c.model(s, spec)) for s in probe_seeds])
-                delta = np.mean([done.get(c, c.model(s, spec))[c.keep] - done.get(c, c.model(s))[c.keep]
-                                 for s in probe_seeds], axis=0)
+                c, delta = bench.case(label, i + j, name, x, "along")
                 _, variance, scale, _ = c.responses[name](x)
                 lik = c.likelihood
                 C = np.diag(lik.var_meas + variance) + lik.inflate * lik.scatter.absolute(lik.mean)
@@ -70,7 +54,7 @@ def main():
         print(f"{e}: n {len(ze)}, mean z {ze.mean():+.2f}, mean z² {np.mean(ze ** 2):.2f}")
     print(f"all {len(z)}: mean z {z.mean():+.2f}, mean z² {summary['var_z']:.2f}, |z| <= 1 in {summary['inside_1']:.0%}, "
           f"<= 1.96 in {summary['inside_2']:.0%}")
-    write_json(root / f"residual-along-signature-{'-'.join(map(str, a.first_seed))}.json", summary)
+    write_json(bench.root / f"residual-along-signature-{'-'.join(map(str, a.first_seed))}.json", summary)
 
 
 if __name__ == "__main__":
