@@ -37,11 +37,17 @@ class Values:
         return predicted - self.values
 
 
-def in_coordinate(response, u):
-    """The response with its strengths replaced by u(x): interpolated linearly in u, read at u(x)."""
-    warped = ensemble.Response(response.effect, [u(x) for x in response.strengths], response.deltas,
-                               response.variances, response.scales, response.scale_dof)
-    return lambda x: warped(u(x))
+class InCoordinate:
+    """A Response interpolated linearly in u(x) instead of x, on its own span: what diagnosis.fit_one takes."""
+
+    def __init__(self, response, u):
+        self.effect, self.low, self.high, self.strengths = response.effect, response.low, response.high, response.strengths
+        self.u = u
+        self.warped = ensemble.Response(response.effect, [u(x) for x in response.strengths], response.deltas,
+                                        response.variances, response.scales, response.scale_dof)
+
+    def __call__(self, x):
+        return self.warped(self.u(x))
 
 
 def arguments(description):
@@ -93,9 +99,9 @@ def main():
         row = {"case": label, "effect": name, "strength": x, "probes": list(catalogue[name].strengths),
                "signature_size": float(np.sqrt(np.mean((measured / sigma) ** 2)))}
         for key, response in (("linear_in_x", c.responses[name]),
-                              ("linear_in_u", in_coordinate(c.responses[name], catalogue[name].coordinate))):
+                              ("linear_in_u", InCoordinate(c.responses[name], catalogue[name].coordinate))):
             error = response(x)[0] - measured
-            fit = diagnosis.fit_one(lik, _Callable(c.responses[name], response))
+            fit = diagnosis.fit_one(lik, response)
             row[key] = {"rms_error_over_sigma": float(np.sqrt(np.mean((error / sigma) ** 2))),
                         "fit": fit.strengths[0], "interval68": list(fit.interval)}
         rows.append(row)
@@ -105,17 +111,6 @@ def main():
     better = sum(r["linear_in_u"]["rms_error_over_sigma"] < r["linear_in_x"]["rms_error_over_sigma"] for r in rows)
     print(f"linear in u closer in {better} of {len(rows)}")
     write_json(root / f"interpolation-check-from{a.first_seed}.json", {"rows": rows, "u_closer": better})
-
-
-class _Callable:
-    """A Response's span (low, high) with another interpolation's values: what diagnosis.fit_one takes."""
-
-    def __init__(self, response, values):
-        self.effect, self.low, self.high = response.effect, response.low, response.high
-        self.strengths, self._values = response.strengths, values
-
-    def __call__(self, x):
-        return self._values(x)
 
 
 if __name__ == "__main__":

@@ -33,27 +33,27 @@ def fit(row):
 
 
 def compare_nulls(before, after, names):
-    small, large = names
+    first, second = names
     pairs = {(r["rotation"], r["data_seed"]): r for r in before["rows"]}
     both = [(pairs[(r["rotation"], r["data_seed"])], r) for r in after["rows"] if (r["rotation"], r["data_seed"]) in pairs]
-    print(f"null: {small} {sum(bool(r['claimed']) for r in before['rows'])} claims in {len(before['rows'])}, "
-          f"{large} {sum(bool(r['claimed']) for r in after['rows'])} in {len(after['rows'])}; on the {len(both)} both "
-          f"diagnosed: {small} {sum(bool(s['claimed']) for s, _ in both)}, {large} {sum(bool(r['claimed']) for _, r in both)}")
-    for lv in (0.05, 0.01, 0.0025):
+    print(f"null: {first} {sum(bool(r['claimed']) for r in before['rows'])} claims in {len(before['rows'])}, "
+          f"{second} {sum(bool(r['claimed']) for r in after['rows'])} in {len(after['rows'])}; on the {len(both)} both "
+          f"diagnosed: {first} {sum(bool(s['claimed']) for s, _ in both)}, {second} {sum(bool(r['claimed']) for _, r in both)}")
+    for lv in null_calibration.LEVELS:
         ns = sum(p < lv for s, _ in both for p in s["p"].values())
         nl = sum(p < lv for _, r in both for p in r["p"].values())
-        print(f"  single p < {lv}: {small} {ns} / {large} {nl} of {sum(len(r['p']) for _, r in both)}")
-    print(f"  smallest p: {small} {min(min(s['p'].values()) for s, _ in both):.3g}, "
-          f"{large} {min(min(r['p'].values()) for _, r in both):.3g}")
+        print(f"  single p < {lv}: {first} {ns} / {second} {nl} of {sum(len(r['p']) for _, r in both)}")
+    print(f"  smallest p: {first} {min(min(s['p'].values()) for s, _ in both):.3g}, "
+          f"{second} {min(min(r['p'].values()) for _, r in both):.3g}")
 
 
 def compare_hidden(hs, hl, names):
-    rows_small = {r["case"]: r for r in hs["rows"]}
+    rows_before = {r["case"]: r for r in hs["rows"]}
     arrow = " → ".join(names)
     print(f"\n| case | claimed {arrow} | fit {arrow} (95 %) | p {arrow} | in 68 / 95 {arrow} |")
     print("|---|---|---|---|---|")
     for r in hl["rows"]:
-        s = rows_small[r["case"]]
+        s = rows_before[r["case"]]
         print(f"| {r['case']} | {claim(s)} → {claim(r)} | {fit(s)} → {fit(r)} | {s['p']:.2g} → {r['p']:.2g} | "
               f"{coverage(s)} → {coverage(r)} |")
     for key in ("top1", "ranked_first", "in68", "in95"):
