@@ -28,14 +28,14 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from extrudem import diagnose, effects, synth  # noqa: E402
 from extrudem.results import write_json  # noqa: E402
 from hidden_campaign import HIDDEN  # noqa: E402
-from null_calibration import NOISES, PACKINGS, ensembles, size_tag  # noqa: E402
+from null_calibration import NOISES, PACKINGS, add_probe_seeds, ensembles, probe_tag, size_tag  # noqa: E402
 
 FIRST_DATA_SEED = 41
 
 
-def summary_path(root, first_seed, packings):
+def summary_path(root, first_seed, packings, probe_seeds=diagnose.PROBE_SEEDS):
     return Path(root) / (f"hidden-coverage{'' if first_seed == FIRST_DATA_SEED else f'-from{first_seed}'}"
-                         f"{size_tag(packings)}.json")
+                         f"{size_tag(packings)}{probe_tag(probe_seeds)}.json")
 
 
 def binomial_range(k, n):
@@ -57,13 +57,14 @@ def main():
                     help="base packings of each ensemble (bench/null_calibration.py)")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--out", required=True)
+    add_probe_seeds(ap)
     a = ap.parse_args()
     if a.first_seed <= a.pool:
         ap.error(f"--first-seed {a.first_seed}: the data packings must lie above the pool 1..{a.pool}")
     root = Path(a.out).resolve()
-    tag = size_tag(a.packings)
+    tag = size_tag(a.packings) + probe_tag(a.probe_seeds)
     catalogue = effects.catalogue_via_yade()
-    rotations = ensembles(a.pool, a.packings, 4, diagnose.PROBE_SEEDS)
+    rotations = ensembles(a.pool, a.packings, 4, a.probe_seeds)
     cases = []
     for i, (name, x, noise) in enumerate(HIDDEN):
         for j in range(a.replicates):
@@ -80,7 +81,8 @@ def main():
     for r, seeds in rotations:
         mine = [(c, m) for c, m in zip(cases, made) if c[5][0] == r]
         found = diagnose.diagnose_many([(m[0], root / f"hidden-diagnosis{tag}" / c[0]) for c, m in mine], a.preset,
-                                       seeds=seeds, refine=a.refine, runs=root / "runs", workers=a.workers,
+                                       seeds=seeds, probe_seeds=a.probe_seeds, refine=a.refine,
+                                       runs=root / "runs", workers=a.workers,
                                        reports=False, catalogue=catalogue, progress=None)
         for ((label, name, x, noise, seed, _), _), d in zip(mine, found):
             fit = next(c for c in d["candidates"] if c["effects"] == [name])
@@ -95,7 +97,8 @@ def main():
     for r, seeds in rotations:
         mine = [(c, m) for c, m in zip(nulls, made[len(cases):]) if c[5][0] == r]
         found = diagnose.diagnose_many([(m[0], root / f"null-diagnosis{tag}" / c[0]) for c, m in mine], a.preset,
-                                       seeds=seeds, refine=a.refine, runs=root / "runs", workers=a.workers,
+                                       seeds=seeds, probe_seeds=a.probe_seeds, refine=a.refine,
+                                       runs=root / "runs", workers=a.workers,
                                        reports=False, catalogue=catalogue, progress=None)
         for ((label, _, _, noise, seed, _), _), d in zip(mine, found):
             null_rows.append({"case": label, "noise": noise, "data_seed": seed, "rotation": r, "claimed": d["claimed"],
@@ -104,13 +107,14 @@ def main():
     t2 = time.time()
     n = len(rows)
     summary = {"preset": a.preset, "replicates": a.replicates, "refine": a.refine, "packings": a.packings,
+               "probe_seeds": list(a.probe_seeds),
                "synth_s": round(t1 - t0), "diagnose_s": round(t2 - t1), "datasets": n, "rows": rows}
     for key in ("top1", "ranked_first", "in68", "in95"):
         k = sum(r[key] for r in rows)
         summary[key] = {"count": k, "rate": k / n, "range95": binomial_range(k, n)}
     summary["nulls"] = null_rows
     summary["null_claims"] = sum(bool(r["claimed"]) for r in null_rows)
-    write_json(summary_path(root, a.first_seed, a.packings), summary)
+    write_json(summary_path(root, a.first_seed, a.packings, a.probe_seeds), summary)
     print("| case | claimed | fit (68 % / 95 %) | in 68 / 95 |")
     print("|---|---|---|---|")
     for r in rows:

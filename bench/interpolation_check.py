@@ -24,7 +24,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from extrudem import diagnose, diagnosis, effects, ensemble  # noqa: E402
 from extrudem.results import write_json  # noqa: E402
 from hidden_campaign import HIDDEN  # noqa: E402
-from null_calibration import PACKINGS, ensembles  # noqa: E402
+from null_calibration import PACKINGS, add_probe_seeds, ensembles, probe_tag  # noqa: E402
 
 
 class Values:
@@ -58,6 +58,7 @@ def arguments(description):
     ap.add_argument("--packings", type=int, default=PACKINGS)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--out", required=True)
+    add_probe_seeds(ap)
     return ap
 
 
@@ -67,14 +68,15 @@ class Signatures:
 
     def __init__(self, a, progress=print):
         self.root, self.preset = Path(a.out).resolve(), a.preset
+        self.probe_seeds, self.tag = tuple(a.probe_seeds), probe_tag(a.probe_seeds)
         self.catalogue = diagnose.probes(effects.catalogue_via_yade())
-        self.rotations = ensembles(a.pool, a.packings, 4, diagnose.PROBE_SEEDS)
+        self.rotations = ensembles(a.pool, a.packings, 4, self.probe_seeds)
         self.done = diagnose.Runs(diagnose.YadeSimulator(self.root / "runs", a.workers, progress=progress))
 
     def case(self, label, rotation, name, x, folder):
         """(the diagnosed case, the measured mean paired difference at x on the probe packings)."""
-        seeds, done = diagnose.PROBE_SEEDS, self.done
-        c = diagnose.Case(self.root / "hidden" / label, self.root / folder / label, self.preset,
+        seeds, done = self.probe_seeds, self.done
+        c = diagnose.Case(self.root / "hidden" / label, self.root / (folder + self.tag) / label, self.preset,
                           self.rotations[rotation % len(self.rotations)][1])
         diagnose._diagnose([c], done, seeds, sorted(self.catalogue), self.catalogue, 0.1, 0, None)
         spec = self.catalogue[name].spec(name, x)
@@ -110,7 +112,7 @@ def main():
               f"(fit {row['linear_in_u']['fit']:.3g})", flush=True)
     better = sum(r["linear_in_u"]["rms_error_over_sigma"] < r["linear_in_x"]["rms_error_over_sigma"] for r in rows)
     print(f"linear in u closer in {better} of {len(rows)}")
-    write_json(root / f"interpolation-check-from{a.first_seed}.json", {"rows": rows, "u_closer": better})
+    write_json(root / f"interpolation-check-from{a.first_seed}{bench.tag}.json", {"rows": rows, "u_closer": better})
 
 
 if __name__ == "__main__":

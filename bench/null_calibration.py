@@ -46,6 +46,18 @@ def size_tag(packings):
     return "" if packings == PACKINGS else f"-P{packings}"
 
 
+def probe_tag(probe_seeds):
+    """The part of a result's name that tells probe packings other than the diagnosis's default ones."""
+    return "" if tuple(probe_seeds) == tuple(diagnose.PROBE_SEEDS) else "-probes" + "-".join(map(str, probe_seeds))
+
+
+def add_probe_seeds(ap):
+    """--probe-seeds: the packings every probe runs on (default: the diagnosis's); another draw of them tells a
+    property of the method from one of its probe packings."""
+    ap.add_argument("--probe-seeds", type=int, nargs="+", default=list(diagnose.PROBE_SEEDS),
+                    help=f"the probe packings (default {' '.join(map(str, diagnose.PROBE_SEEDS))})")
+
+
 def summary_path(root, packings):
     return Path(root) / f"null-calibration{size_tag(packings)}.json"
 

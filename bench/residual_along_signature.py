@@ -54,7 +54,7 @@ def main():
         print(f"{e}: n {len(ze)}, mean z {ze.mean():+.2f}, mean z² {np.mean(ze ** 2):.2f}")
     print(f"all {len(z)}: mean z {z.mean():+.2f}, mean z² {summary['var_z']:.2f}, |z| <= 1 in {summary['inside_1']:.0%}, "
           f"<= 1.96 in {summary['inside_2']:.0%}")
-    write_json(bench.root / f"residual-along-signature-{'-'.join(map(str, a.first_seed))}.json", summary)
+    write_json(bench.root / f"residual-along-signature-{'-'.join(map(str, a.first_seed))}{bench.tag}.json", summary)
 
 
 if __name__ == "__main__":
