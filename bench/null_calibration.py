@@ -63,7 +63,8 @@ def summary_path(root, packings):
 
 
 def ensembles(pool, packings, rotations, probe_seeds):
-    """[(r, ensemble seeds)]: the probe seeds plus packings − len(probe_seeds) drawn from the rest of the pool.
+    """[(r, ensemble seeds)]: the probe seeds plus packings − len(probe_seeds) drawn from the rest of the pool (none
+    when the probe seeds are as many: then every rotation's ensemble is the same).
 
     Above NESTED packings, rotation r's ensemble is its ensemble of NESTED (the draw of 2026-12-17, unchanged) plus
     packings − NESTED more drawn from what is left (generator seeded with (r, packings))."""
@@ -71,7 +72,7 @@ def ensembles(pool, packings, rotations, probe_seeds):
     out = []
     for r in range(1, rotations + 1):
         first = min(packings, NESTED)
-        drawn = [int(s) for s in np.random.default_rng(r).choice(rest, first - len(probe_seeds), replace=False)]
+        drawn = [int(s) for s in np.random.default_rng(r).choice(rest, max(first - len(probe_seeds), 0), replace=False)]
         if packings > NESTED:
             left = [s for s in rest if s not in drawn]
             if packings - first > len(left):

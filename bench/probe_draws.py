@@ -14,13 +14,14 @@ import json
 import sys
 from pathlib import Path
 
-import numpy as np
-
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from hidden_coverage import binomial_range, summary_path  # noqa: E402
 from null_calibration import PACKINGS, probe_tag  # noqa: E402
 
 KEYS = ("top1", "ranked_first", "in68", "in95")
+# the residual bench's figures and how each is printed (a mean with its sign)
+ZKEYS = (("mean_z", "+.2f"), ("var_z", ".2f"), ("mean_z_tangent", "+.2f"), ("mean_z2_tangent", ".2f"),
+         ("inside_1_tangent", ".0%"))
 
 
 def main():
@@ -36,22 +37,24 @@ def main():
     n_all, by_case, table = 0, {}, []
     for draw in a.draw:
         rows = [r for f in firsts for r in json.loads(summary_path(root, f, a.packings, draw).read_text())["rows"]]
-        residual = json.loads((root / f"residual-along-signature-{'-'.join(map(str, firsts))}{probe_tag(draw)}.json")
-                              .read_text())
+        found = root / f"residual-along-signature-{'-'.join(map(str, firsts))}{probe_tag(draw)}.json"
+        residual = json.loads(found.read_text()) if found.is_file() else {}
         counts = {k: sum(r[k] for r in rows) for k in KEYS}
         for k in KEYS:
             pooled[k] += counts[k]
         n_all += len(rows)
         for r in rows:
             by_case.setdefault(f"{r['effect']} {r['strength']:g}", []).append(r["in68"])
-        table.append((draw, len(rows), counts, residual["mean_z"], residual["var_z"]))
-    print("| probe packings | datasets | named first | ranked first | in 68 % | in 95 % | mean z | mean z² |")
-    print("|---|---|---|---|---|---|---|---|")
-    for draw, n, c, mz, vz in table:
-        print(f"| {', '.join(map(str, draw))} | {n} | " + " | ".join(str(c[k]) for k in KEYS) + f" | {mz:+.2f} | {vz:.2f} |")
+        table.append((draw, len(rows), counts, [residual.get(k) for k, _ in ZKEYS]))
+    print("| probe packings | datasets | named first | ranked first | in 68 % | in 95 % | mean z | mean z² "
+          "| along the slope: mean z | mean z² | abs(z) <= 1 |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    for draw, n, c, z in table:
+        print(f"| {', '.join(map(str, draw))} | {n} | " + " | ".join(str(c[k]) for k in KEYS) + " | "
+              + " | ".join("—" if v is None else format(v, f) for (_, f), v in zip(ZKEYS, z)) + " |")
     ranges = {k: binomial_range(pooled[k], n_all) for k in KEYS}
     print(f"| pooled | {n_all} | " + " | ".join(f"{pooled[k]} ({100 * ranges[k][0]:.0f}-{100 * ranges[k][1]:.0f} %)"
-                                          for k in KEYS) + f" | {np.mean([t[3] for t in table]):+.2f} | |")
+                                          for k in KEYS) + " | | | | | |")
     print("in 68 % by case, over the draws: " + "; ".join(f"{c} {sum(v)}/{len(v)}" for c, v in sorted(by_case.items())))
 
 
