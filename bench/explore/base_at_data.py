@@ -3,10 +3,13 @@
     python3 bench/explore/base_at_data.py OUT FIRST LAST
 """
 import sys
-sys.path.insert(0, str(__import__("pathlib").Path(__file__).resolve().parents[2] / "py"))
 from pathlib import Path
+
+from common import ROOT
 from extrudem import synth
+
 root = Path(sys.argv[1])
 first, last = int(sys.argv[2]), int(sys.argv[3])
+print(f"the base model of {ROOT} on packings {first}-{last}, its runs under {root / 'runs'}")
 synth.synth_many([({}, root / "base-at-data" / f"base-{s}", root / "base-at-data" / "keys" / f"base-{s}.json", s, 0.0)
                   for s in range(first, last + 1)], 0.0, 1, "test", work=root / "runs", workers=2)

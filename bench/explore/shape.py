@@ -2,22 +2,16 @@
 scaled strength (Δ̄(b x))? On the probes at the catalogue strengths on packings 1-9 (runs of the probe-draw rule).
 
     python3 bench/explore/shape.py OUT   (the probes on packings 1-9 made by the probe-draw rule's runs)
-
-Exploratory (session 29): written after the rule's runs to read them, not a rule; its figures are in
-docs/diagnosis.md, "Other probe packings, measured".
 """
 import sys
-import types
-ROOT = __import__("pathlib").Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(ROOT / "py"))
-sys.path.insert(0, str(ROOT / "bench"))
-OUT = sys.argv[1]
+
 import numpy as np
 from scipy import optimize
+
+from common import signatures
 from extrudem import diagnose, diagnosis
-from interpolation_check import Signatures
-a = types.SimpleNamespace(out=OUT, preset="test", pool=40, packings=8, workers=2, probe_seeds=[1, 2, 3])
-bench = Signatures(a, progress=None)
+
+bench = signatures(sys.argv[1], [1, 2, 3])
 label = "wall-slip=100-301"
 c = diagnose.Case(bench.root / "hidden" / label, bench.root / "explore-shape" / label, "test", bench.rotations[0][1])
 diagnose._diagnose([c], bench.done, (1, 2, 3), sorted(bench.catalogue), bench.catalogue, 0.1, 0, None)

@@ -1,0 +1,50 @@
+"""What the exploratory scripts share: the null bench's runs under OUT as interpolation_check.Signatures reads them,
+and the hidden datasets of bench/hidden_coverage.py (blocks 301, 325, 349) diagnosed without refinement.
+
+Exploratory (session 29): these scripts were written after the probe-draw rule's runs to read them, not as rules;
+their figures are in docs/diagnosis.md, "Other probe packings, measured"."""
+import sys
+import types
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / "py"))
+sys.path.insert(0, str(ROOT / "bench"))
+from extrudem import diagnose  # noqa: E402
+from hidden_campaign import HIDDEN  # noqa: E402
+from interpolation_check import Signatures  # noqa: E402
+
+BLOCKS = (301, 325, 349)
+
+
+def signatures(out, probe_seeds, packings=8):
+    """The runs and ensembles of the null bench's OUT with these probe packings (nothing is run that exists)."""
+    return Signatures(types.SimpleNamespace(out=out, preset="test", pool=40, packings=packings, workers=2,
+                                            probe_seeds=list(probe_seeds)), progress=None)
+
+
+def seeds_argument(text):
+    return [int(s) for s in text.split(",")]
+
+
+def hidden_cases(bench, blocks=BLOCKS):
+    """(label, effect, strength, data seed, case) for every hidden dataset, each diagnosed (no refinement) against its
+    rotation's ensemble as bench/hidden_coverage.py does."""
+    for first in blocks:
+        for i, (name, x, _) in enumerate(HIDDEN):
+            for j in range(3):
+                seed = first + 3 * i + j
+                label = f"{name}={x:g}-{seed}"
+                c = diagnose.Case(bench.root / "hidden" / label, bench.root / ("explore" + bench.tag) / label,
+                                  bench.preset, bench.rotations[(i + j) % len(bench.rotations)][1])
+                diagnose._diagnose([c], bench.done, bench.probe_seeds, sorted(bench.catalogue), bench.catalogue, 0.1, 0,
+                                   None)
+                yield label, name, x, seed, c
+
+
+def coverage_report(rows, keys):
+    """rows: [(strength, {key: Fit})]; prints each key's 68 / 95 % coverage."""
+    for key in keys:
+        k68 = sum(f[key].interval[0] <= x <= f[key].interval[1] for x, f in rows)
+        k95 = sum(f[key].interval95[0] <= x <= f[key].interval95[1] for x, f in rows)
+        print(f"{key}: in 68 % {k68} of {len(rows)}, in 95 % {k95}")
