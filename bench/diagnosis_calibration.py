@@ -38,10 +38,15 @@ class Obs:
         self.value = value
 
 
-def specimen(seed, effect=None, x=0.0, common=0.08, own=0.04):
+def specimen(seed, effect=None, x=0.0, common=0.08, own=0.04, response=0.0):
+    """One packing's observations; with ``response`` > 0 its response pattern is PATTERN ⊙ (1 + response ε), ε its
+    own standard normal draw per observation (the same for every strength: a shape of its own, not a scale)."""
     rng = np.random.default_rng(seed)
     y = BASE * (1 + common * rng.standard_normal(3)[GROUPS] + own * rng.standard_normal(N))
-    return y * (1 + PATTERN[effect] * np.tanh(x)) if effect else y
+    if not effect:
+        return y
+    pattern = PATTERN[effect] * (1 + response * rng.standard_normal(N)) if response > 0 else PATTERN[effect]
+    return y * (1 + pattern * np.tanh(x))
 
 
 def diagnose(data, noise, seeds, probe_seeds, **kw):
@@ -61,7 +66,11 @@ def main():
     ap.add_argument("--packings", type=int, nargs="+", default=[4, 8])
     ap.add_argument("--probe-packings", type=int, default=3)
     ap.add_argument("--noise", type=float, default=0.03)
+    ap.add_argument("--response-own", type=float, default=0.0,
+                    help="each packing's own relative spread of the response pattern, per observation (0: none)")
+    ap.add_argument("--hidden-only", action="store_true", help="skip the null datasets (coverage only)")
     a = ap.parse_args()
+    kw = {"response": a.response_own}
     print(f"alpha {diagnosis.ALPHA} over {len(PATTERN)} candidates (Bonferroni); noise {a.noise:.0%}; "
           f"{a.datasets} null and {a.datasets} hidden datasets per row")
     print("| packings | false claims (rate, 95 % upper) | hidden: top-1 right | inside 68 % | inside 95 % | s per dataset |")
@@ -75,10 +84,11 @@ def main():
             probe_seeds = seeds[:a.probe_packings]
             rng = np.random.default_rng(10 ** 7 + k)
             data = specimen(10 ** 6 + k) * (1 + a.noise * rng.standard_normal(N))
-            claims += bool(diagnose(data, a.noise, seeds, probe_seeds).claimed)
+            if not a.hidden_only:
+                claims += bool(diagnose(data, a.noise, seeds, probe_seeds, **kw).claimed)
             e, x = HIDDEN[k % len(HIDDEN)]
-            data = specimen(2 * 10 ** 6 + k, e, x) * (1 + a.noise * rng.standard_normal(N))
-            r = diagnose(data, a.noise, seeds, probe_seeds)
+            data = specimen(2 * 10 ** 6 + k, e, x, **kw) * (1 + a.noise * rng.standard_normal(N))
+            r = diagnose(data, a.noise, seeds, probe_seeds, **kw)
             f = next(f for f in r.singles if f.effects == (e,))
             top1 += r.claimed[:1] == (e,)
             in68 += f.interval[0] <= x <= f.interval[1]
