@@ -96,8 +96,9 @@ def main():
         from scipy import stats
         upper = stats.beta.ppf(0.975, claims + 1, a.datasets - claims) if claims < a.datasets else 1.0
         n = a.datasets
-        print(f"| {P} | {claims}/{n} = {claims / n:.3f} (≤ {upper:.3f}) | {top1}/{n} | {in68 / n:.2f} | "
-              f"{in95 / n:.2f} | {(time.time() - t0) / (2 * n):.2f} |", flush=True)
+        nulls = "not run" if a.hidden_only else f"{claims}/{n} = {claims / n:.3f} (≤ {upper:.3f})"
+        print(f"| {P} | {nulls} | {top1}/{n} | {in68}/{n} = {in68 / n:.2f} | {in95}/{n} = {in95 / n:.2f} | "
+              f"{(time.time() - t0) / ((1 if a.hidden_only else 2) * n):.2f} |", flush=True)
 
 
 if __name__ == "__main__":
