@@ -73,12 +73,17 @@ class Signatures:
         self.rotations = ensembles(a.pool, a.packings, 4, self.probe_seeds)
         self.done = diagnose.Runs(diagnose.YadeSimulator(self.root / "runs", a.workers, progress=progress))
 
+    def diagnosed(self, label, rotation, folder):
+        """The hidden dataset ``label`` diagnosed (no refinement) against rotation ``rotation``'s ensemble."""
+        c = diagnose.Case(self.root / "hidden" / label, self.root / (folder + self.tag) / label, self.preset,
+                          self.rotations[rotation % len(self.rotations)][1])
+        diagnose._diagnose([c], self.done, self.probe_seeds, sorted(self.catalogue), self.catalogue, 0.1, 0, None)
+        return c
+
     def case(self, label, rotation, name, x, folder):
         """(the diagnosed case, the measured mean paired difference at x on the probe packings)."""
         seeds, done = self.probe_seeds, self.done
-        c = diagnose.Case(self.root / "hidden" / label, self.root / (folder + self.tag) / label, self.preset,
-                          self.rotations[rotation % len(self.rotations)][1])
-        diagnose._diagnose([c], done, seeds, sorted(self.catalogue), self.catalogue, 0.1, 0, None)
+        c = self.diagnosed(label, rotation, folder)
         spec = self.catalogue[name].spec(name, x)
         done([(c, c.model(s, spec)) for s in seeds])
         return c, np.mean([done.get(c, c.model(s, spec))[c.keep] - done.get(c, c.model(s))[c.keep] for s in seeds],

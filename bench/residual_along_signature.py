@@ -29,6 +29,17 @@ def _slope(response, x):
     return (response._y[k + 1] - response._y[k]) / (grid[k + 1] - grid[k])
 
 
+def covariance_at(c, name, x, delta):
+    """The likelihood's C at the estimated scales with the signature's own variance at x and the specimen's scale
+    along ``delta`` (the signature at x), run by run."""
+    _, variance, scale, _ = c.responses[name](x)
+    lik = c.likelihood
+    C = np.diag(lik.var_meas + variance) + lik.inflate * lik.scatter.absolute(lik.mean)
+    for r in lik.scatter.runs:
+        C[np.ix_(r.index, r.index)] += scale[r.index][0] * np.outer(delta[r.index], delta[r.index])
+    return C
+
+
 def main():
     ap = arguments(__doc__.split("\n\n")[0])
     ap.add_argument("--replicates", type=int, default=3)
@@ -41,11 +52,7 @@ def main():
             for j in range(a.replicates):
                 label = f"{name}={x:g}-{first + a.replicates * i + j}"
                 c, delta = bench.case(label, i + j, name, x, "along")
-                _, variance, scale, _ = c.responses[name](x)
-                lik = c.likelihood
-                C = np.diag(lik.var_meas + variance) + lik.inflate * lik.scatter.absolute(lik.mean)
-                for r in lik.scatter.runs:  # the specimen's scale along the signature, run by run
-                    C[np.ix_(r.index, r.index)] += scale[r.index][0] * np.outer(delta[r.index], delta[r.index])
+                C = covariance_at(c, name, x, delta)
                 residual = diagnosis.Measured(c.obs).residuals(c.p0 + delta)
                 w = np.linalg.solve(C, delta)
                 z = float(w @ residual) / float(np.sqrt(w @ delta))

@@ -10,7 +10,6 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "py"))
 sys.path.insert(0, str(ROOT / "bench"))
-from extrudem import diagnose  # noqa: E402
 from hidden_campaign import HIDDEN  # noqa: E402
 from interpolation_check import Signatures  # noqa: E402
 
@@ -27,19 +26,20 @@ def seeds_argument(text):
     return [int(s) for s in text.split(",")]
 
 
-def hidden_cases(bench, blocks=BLOCKS):
-    """(label, effect, strength, data seed, case) for every hidden dataset, each diagnosed (no refinement) against its
-    rotation's ensemble as bench/hidden_coverage.py does."""
+def hidden_labels(blocks=BLOCKS):
+    """(label, effect, strength, data seed, rotation) of every hidden dataset of bench/hidden_coverage.py's blocks."""
     for first in blocks:
         for i, (name, x, _) in enumerate(HIDDEN):
             for j in range(3):
                 seed = first + 3 * i + j
-                label = f"{name}={x:g}-{seed}"
-                c = diagnose.Case(bench.root / "hidden" / label, bench.root / ("explore" + bench.tag) / label,
-                                  bench.preset, bench.rotations[(i + j) % len(bench.rotations)][1])
-                diagnose._diagnose([c], bench.done, bench.probe_seeds, sorted(bench.catalogue), bench.catalogue, 0.1, 0,
-                                   None)
-                yield label, name, x, seed, c
+                yield f"{name}={x:g}-{seed}", name, x, seed, i + j
+
+
+def hidden_cases(bench, blocks=BLOCKS):
+    """The same with each case diagnosed (no refinement) against its rotation's ensemble as bench/hidden_coverage.py
+    does: (label, effect, strength, data seed, rotation, case)."""
+    for label, name, x, seed, rotation in hidden_labels(blocks):
+        yield label, name, x, seed, rotation, bench.diagnosed(label, rotation, "explore")
 
 
 def coverage_report(rows, keys):

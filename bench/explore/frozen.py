@@ -11,7 +11,7 @@ from extrudem import diagnosis, ensemble
 
 bench = signatures(sys.argv[1], seeds_argument(sys.argv[2]))
 rows, names, keys = [], [], ("as_is", "no_sig_var", "no_scale")
-for label, name, x, _, c in hidden_cases(bench):
+for label, name, x, *_, c in hidden_cases(bench):
     r = c.responses[name]
     variants = (r, ensemble.Response(r.effect, r.strengths, r.deltas, np.zeros_like(r.variances), np.zeros_like(r.scales),
                                      np.inf),

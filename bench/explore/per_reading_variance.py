@@ -39,7 +39,7 @@ def per_reading(c, name, response):
 
 
 rows = []
-for label, name, x, _, c in hidden_cases(bench):
+for label, name, x, *_, c in hidden_cases(bench):
     fits = {key: diagnosis.fit_one(c.likelihood, response) for key, response in
             (("pooled", c.responses[name]), ("per_reading", per_reading(c, name, c.responses[name])))}
     rows.append((x, fits))

@@ -12,7 +12,7 @@ from extrudem import diagnosis, ensemble
 
 bench = signatures(sys.argv[1], seeds_argument(sys.argv[2]))
 rows = []
-for label, name, x, _, c in hidden_cases(bench):
+for label, name, x, *_, c in hidden_cases(bench):
     values = np.array([abs(o.value) for o in c.obs])
     relative = c.sigma_meas / np.where(values > 0, values, 1.0) * np.abs(c.p0)
     lik = ensemble.Likelihood(diagnosis.Measured(c.obs), relative, c.p0, c.scatter, deviations=c.likelihood.deviations)

@@ -9,12 +9,11 @@ import numpy as np
 from scipy import optimize
 
 from common import signatures
-from extrudem import diagnose, diagnosis
+from extrudem import diagnosis
 
 bench = signatures(sys.argv[1], [1, 2, 3])
 label = "wall-slip=100-301"
-c = diagnose.Case(bench.root / "hidden" / label, bench.root / "explore-shape" / label, "test", bench.rotations[0][1])
-diagnose._diagnose([c], bench.done, (1, 2, 3), sorted(bench.catalogue), bench.catalogue, 0.1, 0, None)
+c = bench.diagnosed(label, 0, "explore-shape")
 P = range(1, 10)
 done = bench.done
 done([(c, c.model(s)) for s in P] + [(c, c.model(s, bench.catalogue[n].spec(n, x))) for n in bench.catalogue

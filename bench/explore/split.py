@@ -7,21 +7,17 @@ import sys
 
 import numpy as np
 
-from common import hidden_cases, seeds_argument, signatures
+from common import hidden_labels, seeds_argument, signatures
+from residual_along_signature import covariance_at
 from extrudem import diagnosis
 
 bench = signatures(sys.argv[1], seeds_argument(sys.argv[2]))
 parts = []
-for label, name, x, seed, c in hidden_cases(bench, blocks=(301,)):
+for label, name, x, seed, rotation in hidden_labels(blocks=(301,)):
+    c, delta = bench.case(label, rotation, name, x, "explore")   # delta: the signature at x on the probe packings
+    C = covariance_at(c, name, x, delta)
     spec = bench.catalogue[name].spec(name, x)
-    bench.done([(c, c.model(s, spec)) for s in bench.probe_seeds] + [(c, c.model(seed)), (c, c.model(seed, spec))])
-    delta = np.mean([bench.done.get(c, c.model(s, spec))[c.keep] - bench.done.get(c, c.model(s))[c.keep]
-                     for s in bench.probe_seeds], axis=0)   # the signature at x on the probe packings
-    _, variance, scale, _ = c.responses[name](x)
-    lik = c.likelihood
-    C = np.diag(lik.var_meas + variance) + lik.inflate * lik.scatter.absolute(lik.mean)
-    for r in lik.scatter.runs:
-        C[np.ix_(r.index, r.index)] += scale[r.index][0] * np.outer(delta[r.index], delta[r.index])
+    bench.done([(c, c.model(seed)), (c, c.model(seed, spec))])
     y0, yx = bench.done.get(c, c.model(seed))[c.keep], bench.done.get(c, c.model(seed, spec))[c.keep]
     w = np.linalg.solve(C, delta)
     norm = float(np.sqrt(w @ delta))
