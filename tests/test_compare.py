@@ -60,6 +60,26 @@ def test_a_slump_at_a_time_is_read_from_the_run_history():
     assert old(Observation("slump", "M3", math.nan, 0.5, 0.1, math.nan, "", "", ""))[0] is None
 
 
+def test_a_spread_inside_the_cone_is_read_as_the_cones_base_as_the_measurement_is():
+    """An instrument reads a slump flow no narrower than the cone's 200 mm base (extrudem.synth's data, a tape on
+    the base plate): the model's particles still inside the cone, spanning 180 mm, are read the same way, so data
+    and model differ by the specimen, not by the reading. A value inside the range is its own reading, and
+    extrudem.synth asks for the model's own value (it adds its noise before its instrument reads it)."""
+    from extrudem import study
+    from extrudem.data import Observation
+    run = {"slump_m": 0.15, "slump_flow_m": 0.30,
+           "history": {"time_s": [0.0, 0.5, 1.0], "slump_m": [0.0, 0.04, 0.06], "slump_flow_m": [0.18, 0.19, 0.22]}}
+    results = study.Results({"slump": {("M3",): run}}, {})
+    at = lambda predict, e, t: predict(Observation(e, "M3", math.nan, t, 0.1, math.nan, "", "", ""))
+    read, own = study.predictor(results), study.predictor(results, read=False)
+    value, note = at(read, "slump_flow", 0.5)
+    assert value == 0.200 and "range's end" in note                 # the cone's base, CONE["bottom_diameter"]
+    assert at(own, "slump_flow", 0.5)[0] == pytest.approx(0.19)
+    assert at(read, "slump_flow", 1.0)[0] == pytest.approx(0.22)    # past the base: unchanged
+    assert at(read, "slump_flow", math.nan) == (0.30, "")
+    assert at(read, "slump", 0.5)[0] == pytest.approx(0.04)
+
+
 def test_over_packings_compares_the_mean_and_carries_the_scatter(tmp_path):
     o = load(tmp_path, obs("slump", 140, "mm"), obs("clogging", 1, "flag", nozzle=15), obs("slump", 150, "mm", mix="M2"))
     by_seed = {1: {"M1": 0.150, "M2": None, "clog": 1.0}, 2: {"M1": 0.160, "M2": 0.150, "clog": 0.0},

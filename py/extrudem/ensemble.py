@@ -145,7 +145,9 @@ def estimate_scatter(Y, groups=None, quantities=None):
     rest as each observation's own variance. Each reading's scale and the own variances are shrunk toward their
     common level on a log scale (:func:`_shrunk`) — few packings leave a single observation's variance poorly
     known, the pooled one well, and variances that truly differ keep their level. A quantity read once has its
-    variance in its common mode."""
+    variance in its common mode. A reading every packing gives alike (the model read at its observable's range's
+    end: a spread still inside the cone reads as the cone's base) has no scatter and loads no mode: it is left out
+    of its quantity's, at the floor's own variance."""
     Y = np.asarray(Y, float)
     P, N = Y.shape
     if P < 3:
@@ -154,6 +156,7 @@ def estimate_scatter(Y, groups=None, quantities=None):
     mean = Y.mean(axis=0)
     U = (Y - mean) / np.where(np.abs(mean) > 0, np.abs(mean), 1.0)
     dof = P - 1
+    alike = ~(U.var(axis=0, ddof=1) > 0)   # read alike by every packing (at its range's end): no scatter, no mode
     runs = []
     for g in np.unique(labels):
         idx = np.flatnonzero(labels == g)
@@ -164,7 +167,9 @@ def estimate_scatter(Y, groups=None, quantities=None):
         scale = np.ones(len(idx))                     # each reading's packing sd (relative), shrunk
         nu = math.inf                                 # how well the run's own variances are known (the least)
         for q in range(k):
-            cols = np.flatnonzero(factor == q)
+            cols = np.flatnonzero((factor == q) & ~alike[idx])
+            if len(cols) == 0:
+                continue
             Uq = U[:, idx[cols]]
             n = len(cols)
             if n > 1:  # in units of each reading's sd: a fast early reading and a settled final one load alike
@@ -182,7 +187,8 @@ def estimate_scatter(Y, groups=None, quantities=None):
                 psi[cols] = np.maximum((E ** 2).sum(axis=0) / dof / (1 - 1 / n), REL_FLOOR ** 2)
             else:
                 common[q], psi[cols] = float(scores[:, q].var(ddof=1)), 0.0
-        shared = np.bincount(factor)[factor] > 1       # observations whose quantity has an own part to shrink
+        live = ~alike[idx]
+        shared = live & (np.bincount(factor[live], minlength=k)[factor] > 1)  # an own part to shrink
         own = np.full(len(idx), REL_FLOOR ** 2)
         if shared.any():
             v, known = _shrunk(psi[shared], dof)
@@ -235,7 +241,8 @@ class Response:
         into its scale along the mean signature δ, a_p = u_p·δ / δ·δ (mean 1), and the rest, orthogonal to δ: the
         scales' variance (less the part the rest's noise puts along δ) is the run's ``scales`` (the runs' values pooled
         toward their common level on a log scale, :func:`_shrunk`, which also gives ``scale_dof``), the rest's variance
-        pooled over the run's observations (n − 1 of its directions) its ``variances``. Both are counted
+        pooled over the run's observations (n − 1 of its directions; n the readings that move: one every packing reads
+        alike, at its range's end, adds none) its ``variances``. Both are counted
         (1 + 1/P_j) times: the measured specimen's own response and our mean's error (module doc). A run of one
         observation has only the scale, kept as its variance."""
         mean = np.abs(np.mean(list(base_by_seed.values()), axis=0))
@@ -255,12 +262,13 @@ class Response:
                 U = rel[:, idx]
                 d = U.mean(axis=0)
                 dd = float(d @ d)
-                if len(idx) == 1 or dd <= 0:
-                    across[idx] = float(U.var(axis=0, ddof=1).mean())
+                moved = np.any(U != 0, axis=0)  # not read alike, at its range's end, with and without the effect
+                if moved.sum() <= 1 or dd <= 0:
+                    across[idx] = float(U[:, moved].var(axis=0, ddof=1).mean()) if moved.any() else 0.0
                     continue
                 a = U @ d / dd
                 rest = U - np.outer(a, d)
-                across[idx] = float((rest ** 2).sum()) / ((P - 1) * (len(idx) - 1))
+                across[idx] = float((rest ** 2).sum()) / ((P - 1) * (int(moved.sum()) - 1))
                 along[idx] = max(float(a.var(ddof=1)) - across[idx][0] / dd, REL_FLOOR ** 2)
                 scaled.append(idx)
             dof = P - 1.0

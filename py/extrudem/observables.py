@@ -38,6 +38,15 @@ class Observable:
         close = ")" if math.isinf(self.high) else "]"
         return f"{'(' if self.open_low else '['}{_g(self.low / factor)}, {_g(self.high / factor)}{close}"
 
+    def read(self, value):
+        """The reading an instrument gives of a specimen whose value is ``value`` (SI): the value inside [low, high],
+        the nearer end outside it. The model's particles still inside the cone early in the lift span less than the
+        cone's base, but the material on the base plate covers it all: a tape reads the base's 200 mm. A flag, or a
+        value that is not a finite number, is returned as it is."""
+        if self.flag or not isinstance(value, (int, float)) or not math.isfinite(value):
+            return value
+        return min(max(float(value), self.low), self.high)
+
     def holds(self, value):
         if self.flag:
             return value in (0.0, 1.0)

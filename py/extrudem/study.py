@@ -202,8 +202,10 @@ def load(observations, model, out):
     return Results(runs, {m: read_json(root / f"calibration-{m}" / "calibration.json") for m in _mixes(wanted)})
 
 
-def predictor(results):
-    """predict(observation) -> (value SI or None, note) for extrudem.compare."""
+def predictor(results, read=True):
+    """predict(observation) -> (value SI or None, note) for extrudem.compare: the model's value as the observable is
+    read (``Observable.read``: at its range's end outside it, as the measurement is), or its own value (``read``
+    False: what extrudem.synth adds its noise to before its instrument reads it)."""
     def predict(o):
         e = experiments.of(o)
         if e is None:
@@ -211,5 +213,11 @@ def predictor(results):
         r = results.of(e.name).get(e.key(o))
         if r is None:
             return None, "no run"
-        return e.predict(o, r)
+        value, note = e.predict(o, r)
+        if read and value is not None:
+            reading = experiments.OBSERVABLES[o.experiment].read(value)
+            if reading != value:
+                note = "; ".join(filter(None, [note, f"read at its range's end ({value:.4g} outside)"]))
+            value = reading
+        return value, note
     return predict

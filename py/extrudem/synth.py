@@ -102,15 +102,14 @@ def synth_many(cases, noise, seed, preset="test", work=None, workers=2, progress
 
 
 def _write(observations, model, out, key, work, noise, seed):
-    predict = study.predictor(study.load(observations, model, work))
+    predict = study.predictor(study.load(observations, model, work), read=False)  # its instrument reads below
     clean = []
     for o in observations:
         value, note = predict(o)
         if value is None:
             raise RuntimeError(f"synth: the model gave no {o.experiment} for {o.mix} ({note})")
         clean.append(value)
-    measured = [float(np.clip(v, OBSERVABLES[o.experiment].low, OBSERVABLES[o.experiment].high))
-                for o, v in zip(observations, noisy(clean, noise, seed))]
+    measured = [OBSERVABLES[o.experiment].read(float(v)) for o, v in zip(observations, noisy(clean, noise, seed))]
 
     rows = []
     for o, v in zip(observations, measured):
