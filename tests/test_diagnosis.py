@@ -294,7 +294,7 @@ def test_a_reading_every_packing_gives_alike_adds_no_scatter_and_leaves_the_rest
     s, t = ensemble.estimate_scatter(Y, groups), ensemble.estimate_scatter(alike, ["A"] + groups)
     keep = [0, 1, 3, 4, 5, 6, 7]
     np.testing.assert_allclose(t.relative[np.ix_(keep, keep)], s.relative, rtol=1e-12, atol=1e-15)
-    assert t.relative[2, 2] == pytest.approx(ensemble.REL_FLOOR ** 2) and not np.any(t.relative[2, keep])
+    assert not np.any(t.relative[2])
     rng = np.random.default_rng(8)
     base = {p: Y[p] for p in range(3)}
     probes = {1.0: {p: Y[p] * (1 + 0.1 * (1 + 0.2 * rng.standard_normal(7))) for p in range(3)}}
@@ -303,7 +303,30 @@ def test_a_reading_every_packing_gives_alike_adds_no_scatter_and_leaves_the_rest
                                     {1.0: {p: np.insert(v, 2, 200.0) for p, v in probes[1.0].items()}}, ["A"] + groups)
     np.testing.assert_allclose(q.variances[:, keep], r.variances, rtol=1e-12)
     np.testing.assert_allclose(q.scales[:, keep], r.scales, rtol=1e-12)
-    assert q.deltas[0, 2] == 0.0
+    assert q.deltas[0, 2] == 0.0 and q.variances[0, 2] == 0.0     # nothing moves it: no response, no spread
+
+
+def test_a_reading_of_none_that_every_packing_and_the_data_give_adds_a_constant_to_the_deviance():
+    """A slump every packing reads as none (its range's end, 0 mm) against data of 0 mm, whose stated uncertainty
+    (a relative one) is 0 too: the reading is matched exactly whatever the other readings do, so it adds the same
+    constant to every deviance (its floor variance taken at its run's scale, not at its own 0)."""
+    Y, groups = specimens(12)
+    zero = np.insert(Y, 2, 0.0, axis=1)
+    data = Y.mean(axis=0) * 1.03
+    sigma = 0.03 * data
+
+    def lik(Y, groups, data, sigma):
+        return ensemble.Likelihood(diagnosis.Measured([Observation("slump", "M1", math.nan, math.nan, v, s, "", "", "")
+                                                       for v, s in zip(data, sigma)]), sigma, Y.mean(axis=0),
+                                   ensemble.estimate_scatter(Y, groups), deviations=Y - Y.mean(axis=0))
+    a, b = lik(Y, groups, data, sigma), lik(zero, ["A"] + groups, np.insert(data, 2, 0.0), np.insert(sigma, 2, 0.0))
+    shifts = [0.0, 0.02, -0.05]
+    with_zero = [b.deviance(np.insert(s * Y.mean(axis=0), 2, 0.0)) for s in shifts]
+    without = [a.deviance(s * Y.mean(axis=0)) for s in shifts]
+    assert all(math.isfinite(v) for v in with_zero)
+    np.testing.assert_allclose(np.diff(with_zero), np.diff(without), rtol=1e-9)
+    assert b.direction_inflation(np.insert(0.02 * Y.mean(axis=0), 2, 0.0))[0] == \
+        pytest.approx(a.direction_inflation(0.02 * Y.mean(axis=0))[0], rel=1e-9)
 
 
 def test_the_inflation_along_a_direction_is_what_the_packings_show_beyond_the_covariance():

@@ -90,8 +90,21 @@ class Scatter:
             R[np.ix_(r.index, r.index)] = r.relative
         return R
 
-    def absolute(self, values):
+    def scale(self, values):
+        """|values|, the scale that makes the relative scatter absolute; a value of 0 (a slump every packing reads
+        as none, at its range's end) takes its quantity's largest in its run, or its run's, so that its floor
+        variance (REL_FLOOR, relative) is not 0."""
         d = np.abs(np.asarray(values, float))
+        out = d.copy()
+        for r in self.runs:
+            for q in range(len(r.common)):
+                i = r.index[(r.factor == q) & (d[r.index] == 0)]
+                if len(i):
+                    out[i] = d[r.index[r.factor == q]].max() or d[r.index].max() or 1.0
+        return out
+
+    def absolute(self, values):
+        d = self.scale(values)
         return self.relative * np.outer(d, d)
 
 
@@ -147,7 +160,7 @@ def estimate_scatter(Y, groups=None, quantities=None):
     known, the pooled one well, and variances that truly differ keep their level. A quantity read once has its
     variance in its common mode. A reading every packing gives alike (the model read at its observable's range's
     end: a spread still inside the cone reads as the cone's base) has no scatter and loads no mode: it is left out
-    of its quantity's, at the floor's own variance."""
+    of its quantity's (the likelihood holds it to the floor, :class:`Likelihood`)."""
     Y = np.asarray(Y, float)
     P, N = Y.shape
     if P < 3:
@@ -189,7 +202,7 @@ def estimate_scatter(Y, groups=None, quantities=None):
                 common[q], psi[cols] = float(scores[:, q].var(ddof=1)), 0.0
         live = ~alike[idx]
         shared = live & (np.bincount(factor[live], minlength=k)[factor] > 1)  # an own part to shrink
-        own = np.full(len(idx), REL_FLOOR ** 2)
+        own = np.where(alike[idx], 0.0, REL_FLOOR ** 2)
         if shared.any():
             v, known = _shrunk(psi[shared], dof)
             own[shared], nu = np.maximum(v * scale[shared] ** 2, REL_FLOOR ** 2), min(nu, known)
@@ -242,7 +255,7 @@ class Response:
         scales' variance (less the part the rest's noise puts along δ) is the run's ``scales`` (the runs' values pooled
         toward their common level on a log scale, :func:`_shrunk`, which also gives ``scale_dof``), the rest's variance
         pooled over the run's observations (n − 1 of its directions; n the readings that move: one every packing reads
-        alike, at its range's end, adds none) its ``variances``. Both are counted
+        alike, at its range's end, adds none, and has none) its ``variances``. Both are counted
         (1 + 1/P_j) times: the measured specimen's own response and our mean's error (module doc). A run of one
         observation has only the scale, kept as its variance."""
         mean = np.abs(np.mean(list(base_by_seed.values()), axis=0))
@@ -262,13 +275,15 @@ class Response:
                 U = rel[:, idx]
                 d = U.mean(axis=0)
                 dd = float(d @ d)
-                moved = np.any(U != 0, axis=0)  # not read alike, at its range's end, with and without the effect
+                # a reading every packing gives alike with and without the effect (at its range's end) has no
+                # response and no spread of it
+                moved = np.any(U != 0, axis=0)
                 if moved.sum() <= 1 or dd <= 0:
-                    across[idx] = float(U[:, moved].var(axis=0, ddof=1).mean()) if moved.any() else 0.0
+                    across[idx[moved]] = float(U[:, moved].var(axis=0, ddof=1).mean()) if moved.any() else 0.0
                     continue
                 a = U @ d / dd
                 rest = U - np.outer(a, d)
-                across[idx] = float((rest ** 2).sum()) / ((P - 1) * (int(moved.sum()) - 1))
+                across[idx[moved]] = float((rest ** 2).sum()) / ((P - 1) * (int(moved.sum()) - 1))
                 along[idx] = max(float(a.var(ddof=1)) - across[idx][0] / dd, REL_FLOOR ** 2)
                 scaled.append(idx)
             dof = P - 1.0
@@ -332,6 +347,10 @@ class Likelihood:
         self.marginalise = marginalise
         self.deviations = None if deviations is None else np.asarray(deviations, float)  # (P, N): y − ȳ per packing
         self.var_meas = np.asarray(sigma_meas, float) ** 2
+        # a reading without packing scatter (every packing gives it alike, at its range's end) is known to the floor,
+        # at its run's scale, and held fixed with the measurement's variance (not scaled with the packings')
+        self.var_meas = self.var_meas + np.where(np.diag(scatter.relative) > 0, 0.0,
+                                                 (REL_FLOOR * scatter.scale(self.mean)) ** 2)
         self.n = len(self.mean)
         self.inflate = 1.0 + 1.0 / scatter.packings      # the data's specimen and our mean's error
         q = (np.arange(nodes) + 0.5) / nodes
@@ -342,7 +361,7 @@ class Likelihood:
         sizes = [len(r.index) for r in scatter.runs]
         self.starts = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(int)
         self.sizes = np.array(sizes)
-        scale = np.abs(self.mean[self.order])
+        scale = scatter.scale(self.mean)[self.order]
         self.g = np.concatenate([r.loading for r in scatter.runs]) * scale
         self.own = self.inflate * np.concatenate([r.own for r in scatter.runs]) * scale ** 2
         # the common modes: run r's quantity j is column j of a (runs, k) layout padded with zeros
