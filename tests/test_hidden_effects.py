@@ -92,11 +92,15 @@ def test_the_dataset_does_not_reveal_the_hidden_effect(campaign):
 # Session 21 (a fifth candidate, incompressibility, in the catalogue; the claim threshold 0.01 / 5 = 0.002): the same
 # statistics to the digit for the three cases and the nulls (best p 0.37, 0.2 -- incompressibility --, 0.14); the
 # right effect is still the best in every case; Herschel-Bulkley -0.4 -> -0.217, chi2 14.7 -> 10.3, p = 0.24.
+# Session 30 (change K: the model read as the measurement is, docs/diagnosis.md; a fresh clone of 06238bb): thixotropy
+# is claimed at 4.99 (95 % 1.82-17.9, p = 0.0016), its chi2 after 4.1 below the band 6.3-27.5; wall slip 1500 -> 1181
+# (95 % 445-2440), p = 0.0030, no claim; Herschel-Bulkley as before; the null sets get no claim (best p 0.37, 0.20, 0.14).
 FAILS = {
-    "thixotropy": "no claim at the real sizes' factor (session 20): thixotropy itself the best, 4.74 (95 % "
-                  "0.94-23.6), chi2 872.3 -> 4.5 for N = 16, p = 0.006 against the 0.002 a claim needs with five candidates (0.0025 with four)",
-    "wall-slip": "no claim at the real sizes' factor (session 20): wall slip itself the best, 1213 Pa (95 % "
-                 "451-2268), chi2 115.8 -> 8.0 for N = 16, p = 0.0036 against 0.002 (0.0025 with four candidates)",
+    "thixotropy": "claimed at 4.99 (95 % 1.82-17.9, p = 0.0016; session 30, the model read as the measurement is), "
+                  "but chi2 872.3 -> 4.1 for N = 16 falls below the 95 % band 6.3-27.5 of chi2(15) (session 20, "
+                  "before: no claim at p = 0.006)",
+    "wall-slip": "no claim: wall slip itself the best, 1181 Pa (95 % 445-2440), chi2 115.8 for N = 16, p = 0.0030 "
+                 "against the 0.002 a claim needs with five candidates (session 30; session 20: 1213 Pa, p = 0.0036)",
     "herschel-bulkley": "no claim: herschel-bulkley itself the best at -0.217 (95 % -0.7-0.80), chi2 14.7 -> 10.3 "
                         "for N = 16, p = 0.24 (sessions 20-21; 0.13 in 19, 0.094 in 17, 0.088 in 16, 0.018 in 15): "
                         "shear thinning at n - 1 = -0.4 barely moves the `test` observables beyond what the packing "
