@@ -109,7 +109,7 @@ def main():
     summary = {"preset": a.preset, "replicates": a.replicates, "refine": a.refine, "packings": a.packings,
                "probe_seeds": list(a.probe_seeds),
                "synth_s": round(t1 - t0), "diagnose_s": round(t2 - t1), "datasets": n, "rows": rows}
-    for key in ("top1", "ranked_first", "in68", "in95"):
+    for key in ("top1", "ranked_first", "in68", "in95") if n else ():  # --replicates 0: null sets only
         k = sum(r[key] for r in rows)
         summary[key] = {"count": k, "rate": k / n, "range95": binomial_range(k, n)}
     summary["nulls"] = null_rows
@@ -121,7 +121,7 @@ def main():
         print(f"| {r['case']} | {', '.join(f'{e} {s:.3g}' for e, s in zip(r['claimed'], r['strengths'])) or 'none'} | "
               f"{r['fit']:.3g} ({r['interval68'][0]:.3g}-{r['interval68'][1]:.3g} / {r['interval95'][0]:.3g}-"
               f"{r['interval95'][1]:.3g}) | {'y' if r['in68'] else 'n'} / {'y' if r['in95'] else 'n'} |")
-    for key in ("top1", "ranked_first", "in68", "in95"):
+    for key in ("top1", "ranked_first", "in68", "in95") if n else ():
         s = summary[key]
         print(f"{key}: {s['count']} of {n} ({s['rate']:.0%}; 95 % range {s['range95'][0]:.0%}-{s['range95'][1]:.0%})")
     for r in null_rows:
