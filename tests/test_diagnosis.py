@@ -284,26 +284,27 @@ def test_a_quantity_read_once_carries_its_packing_scatter():
     assert math.sqrt(s.relative[0, 0]) == pytest.approx(0.1, rel=0.05)
 
 
-def test_a_reading_every_packing_gives_alike_adds_no_scatter_and_leaves_the_rest_as_without_it():
+@pytest.mark.parametrize("at", [2, 0])   # inside its run, and its run's first reading
+def test_a_reading_every_packing_gives_alike_adds_no_scatter_and_leaves_the_rest_as_without_it(at):
     """A spread still inside the cone is read as the cone's base (Observable.read), so early in the lift every
     packing may give the same 200 mm. Such a reading has no packing scatter (the floor's own variance, no common
     mode), and the other readings' scatter, and a signature's spread over a run, are what they are without it:
     the same numbers to rounding (nothing of it enters their estimates)."""
     Y, groups = specimens(12)
-    alike = np.insert(Y, 2, 200.0, axis=1)               # a third reading of run A, 200 in every packing
+    alike = np.insert(Y, at, 200.0, axis=1)              # one more reading of run A, 200 in every packing
     s, t = ensemble.estimate_scatter(Y, groups), ensemble.estimate_scatter(alike, ["A"] + groups)
-    keep = [0, 1, 3, 4, 5, 6, 7]
+    keep = [i for i in range(8) if i != at]
     np.testing.assert_allclose(t.relative[np.ix_(keep, keep)], s.relative, rtol=1e-12, atol=1e-15)
-    assert not np.any(t.relative[2])
+    assert not np.any(t.relative[at])
     rng = np.random.default_rng(8)
     base = {p: Y[p] for p in range(3)}
     probes = {1.0: {p: Y[p] * (1 + 0.1 * (1 + 0.2 * rng.standard_normal(7))) for p in range(3)}}
     r = ensemble.Response.from_runs("e", base, probes, groups)
-    q = ensemble.Response.from_runs("e", {p: np.insert(v, 2, 200.0) for p, v in base.items()},
-                                    {1.0: {p: np.insert(v, 2, 200.0) for p, v in probes[1.0].items()}}, ["A"] + groups)
+    q = ensemble.Response.from_runs("e", {p: np.insert(v, at, 200.0) for p, v in base.items()},
+                                    {1.0: {p: np.insert(v, at, 200.0) for p, v in probes[1.0].items()}}, ["A"] + groups)
     np.testing.assert_allclose(q.variances[:, keep], r.variances, rtol=1e-12)
     np.testing.assert_allclose(q.scales[:, keep], r.scales, rtol=1e-12)
-    assert q.deltas[0, 2] == 0.0 and q.variances[0, 2] == 0.0     # nothing moves it: no response, no spread
+    assert q.deltas[0, at] == 0.0 and q.variances[0, at] == 0.0   # nothing moves it: no response, no spread
 
 
 def test_a_reading_of_none_that_every_packing_and_the_data_give_adds_a_constant_to_the_deviance():

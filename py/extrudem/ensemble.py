@@ -283,8 +283,9 @@ class Response:
                     continue
                 a = U @ d / dd
                 rest = U - np.outer(a, d)
-                across[idx[moved]] = float((rest ** 2).sum()) / ((P - 1) * (int(moved.sum()) - 1))
-                along[idx] = max(float(a.var(ddof=1)) - across[idx][0] / dd, REL_FLOOR ** 2)
+                pooled_rest = float((rest ** 2).sum()) / ((P - 1) * (int(moved.sum()) - 1))
+                across[idx[moved]] = pooled_rest
+                along[idx] = max(float(a.var(ddof=1)) - pooled_rest / dd, REL_FLOOR ** 2)
                 scaled.append(idx)
             dof = P - 1.0
             if len(scaled) > 1:  # one scale variance per run from P - 1 degrees of freedom: pooled toward their level
