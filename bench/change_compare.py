@@ -38,18 +38,19 @@ def main():
     (rows_m, nulls_m), (rows_c, nulls_c) = (load(o, firsts, a.packings, a.probe_seeds) for o in (a.main, a.change))
     if [r["case"] for r in rows_m] != [r["case"] for r in rows_c]:
         sys.exit("the two folders hold different datasets")
-    cases = defaultdict(lambda: {k: [0, 0] for k in KEYS + ("n",)})
+    cases = defaultdict(lambda: {k: [0, 0] for k in KEYS})
+    datasets = defaultdict(int)
     for m, c in zip(rows_m, rows_c):
-        row = cases[f"{m['effect']}={m['strength']:g}"]
-        row["n"][0] += 1
-        row["n"][1] += 1
+        case = f"{m['effect']}={m['strength']:g}"
+        row = cases[case]
+        datasets[case] += 1
         for k in KEYS:
             row[k][0] += bool(m[k])
             row[k][1] += bool(c[k])
     print("| case | datasets | named first main → change | ranked first | in 68 % | in 95 % |")
     print("|---|---|---|---|---|---|")
     for case, row in cases.items():
-        print(f"| {case} | {row['n'][0]} | " + " | ".join(f"{row[k][0]} → {row[k][1]}" for k in KEYS) + " |")
+        print(f"| {case} | {datasets[case]} | " + " | ".join(f"{row[k][0]} → {row[k][1]}" for k in KEYS) + " |")
     n = len(rows_m)
     totals = {k: [sum(bool(r[k]) for r in rows) for rows in (rows_m, rows_c)] for k in KEYS}
     print(f"| all | {n} | " + " | ".join(f"{t[0]} → {t[1]}" for t in totals.values()) + " |")

@@ -38,6 +38,16 @@ def summary_path(root, first_seed, packings, probe_seeds=diagnose.PROBE_SEEDS):
                          f"{size_tag(packings)}{probe_tag(probe_seeds)}.json")
 
 
+def hidden_datasets(first_seed, replicates):
+    """(label, effect, strength, noise, data seed, rotation number) of every hidden dataset of the block from
+    ``first_seed``: case i's replicate j on packing first_seed + i × replicates + j, against rotation i + j (mod the
+    rotations)."""
+    for i, (name, x, noise) in enumerate(HIDDEN):
+        for j in range(replicates):
+            seed = first_seed + i * replicates + j
+            yield f"{name}={x:g}-{seed}", name, x, noise, seed, i + j
+
+
 def binomial_range(k, n):
     """Clopper-Pearson 95 % range of a rate with k of n."""
     return (0.0 if k == 0 else float(stats.beta.ppf(0.025, k, n - k + 1)),
@@ -65,11 +75,8 @@ def main():
     tag = size_tag(a.packings) + probe_tag(a.probe_seeds)
     catalogue = effects.catalogue_via_yade()
     rotations = ensembles(a.pool, a.packings, 4, a.probe_seeds)
-    cases = []
-    for i, (name, x, noise) in enumerate(HIDDEN):
-        for j in range(a.replicates):
-            seed = a.first_seed + i * a.replicates + j
-            cases.append((f"{name}={x:g}-{seed}", name, x, noise, seed, rotations[(i + j) % len(rotations)]))
+    cases = [(label, name, x, noise, seed, rotations[r % len(rotations)])
+             for label, name, x, noise, seed, r in hidden_datasets(a.first_seed, a.replicates)]
     nulls = [(f"null-{seed}", None, 0.0, NOISES[k % len(NOISES)], seed, rotations[seed % len(rotations)])
              for k, seed in enumerate(range(a.first_seed + len(cases), a.first_seed + len(cases) + a.nulls))]
     t0 = time.time()

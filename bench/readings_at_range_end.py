@@ -15,7 +15,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "py"))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from extrudem import data, experiments  # noqa: E402
-from hidden_campaign import HIDDEN  # noqa: E402
+from hidden_coverage import hidden_datasets  # noqa: E402
 
 
 def at_end(experiment, value):
@@ -38,19 +38,17 @@ def main():
     by_case = defaultdict(lambda: [0, 0, 0, 0])   # datasets, with a reading at the end, readings at the end, outside
     where = defaultdict(int)
     for first in a.first_seed or [301, 325, 349]:
-        for i, (name, x, _) in enumerate(HIDDEN):
-            for j in range(a.replicates):
-                label = f"{name}={x:g}-{first + i * a.replicates + j}"
-                obs = data.load_observations(root / "hidden" / label / "observations.csv")
-                key = json.loads((root / "keys" / f"{label}.json").read_text())
-                ends = [o for o in obs if at_end(o.experiment, o.value)]
-                c = by_case[f"{name}={x:g}"]
-                c[0] += 1
-                c[1] += bool(ends)
-                c[2] += len(ends)
-                c[3] += sum(outside(k["experiment"], k["value_SI"]) for k in key["noise_free"])
-                for o in ends:
-                    where[f"{o.experiment} {o.mix} t={o.time:g} s"] += 1
+        for label, name, x, *_ in hidden_datasets(first, a.replicates):
+            obs = data.load_observations(root / "hidden" / label / "observations.csv")
+            key = json.loads((root / "keys" / f"{label}.json").read_text())
+            ends = [o for o in obs if at_end(o.experiment, o.value)]
+            c = by_case[f"{name}={x:g}"]
+            c[0] += 1
+            c[1] += bool(ends)
+            c[2] += len(ends)
+            c[3] += sum(outside(k["experiment"], k["value_SI"]) for k in key["noise_free"])
+            for o in ends:
+                where[f"{o.experiment} {o.mix} t={o.time:g} s"] += 1
     print("| case | datasets | with a reading at its range's end | readings at the end | model values outside |")
     print("|---|---|---|---|---|")
     for case, (n, w, r, m) in by_case.items():

@@ -10,7 +10,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "py"))
 sys.path.insert(0, str(ROOT / "bench"))
-from hidden_campaign import HIDDEN  # noqa: E402
+from hidden_coverage import hidden_datasets  # noqa: E402
 from interpolation_check import Signatures  # noqa: E402
 
 BLOCKS = (301, 325, 349)
@@ -29,10 +29,8 @@ def seeds_argument(text):
 def hidden_labels(blocks=BLOCKS):
     """(label, effect, strength, data seed, rotation) of every hidden dataset of bench/hidden_coverage.py's blocks."""
     for first in blocks:
-        for i, (name, x, _) in enumerate(HIDDEN):
-            for j in range(3):
-                seed = first + 3 * i + j
-                yield f"{name}={x:g}-{seed}", name, x, seed, i + j
+        for label, name, x, _, seed, rotation in hidden_datasets(first, 3):
+            yield label, name, x, seed, rotation
 
 
 def hidden_cases(bench, blocks=BLOCKS):
