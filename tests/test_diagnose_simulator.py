@@ -140,3 +140,35 @@ def test_the_command_that_adopts_the_claim_parses_and_carries_its_strength(diagn
     name, value = args.effect[0].split("=")
     assert name == "alpha" and float(value) == pytest.approx(hidden["strengths"][0], rel=1e-12)
     assert args.runs == str(root / "hidden-d") and args.ledger == str(root / "hidden-d" / "ledger.csv")
+
+
+def test_an_interval_calibration_of_the_data_design_widens_the_intervals_and_another_is_not_applied(diagnosed, tmp_path):
+    """diagnose applies an interval calibration (extrudem.coverage) made on the data's design and preset: the same
+    fit, its 68 % interval wider on both sides; one made at another preset is not applied and the summary says why;
+    a file that is not a calibration stops before any run, naming the file."""
+    from extrudem import coverage, diagnosis, pipeline
+    from extrudem.validate import ParameterError
+    (plain, _), _, root = diagnosed
+    keys = [coverage.design_key(o) for o in diagnosis.usable(pipeline.load(root / "hidden")[0])]
+    runs, calls = [], []
+    for preset, name in (("test", "same"), ("quick", "other")):
+        path = tmp_path / f"{name}.json"
+        path.write_text(coverage.IntervalCalibration(q68=4.0, q95=2.0, datasets=30, preset=preset, design=keys).to_json())
+        found, = diagnose.diagnose_many([(root / "hidden", tmp_path / name)], "test", simulator=simulator(calls),
+                                        catalogue=CATALOGUE, reports=False, refine=2, intervals=path)
+        runs.append(found)
+    same, other = runs
+    fit = {s: next(c for c in d["candidates"] if c["effects"] == ["alpha"]) for s, d in (("plain", plain),
+                                                                                          ("same", same), ("other", other))}
+    assert fit["same"]["strengths"] == pytest.approx(fit["plain"]["strengths"])
+    assert fit["same"]["interval"][0] < fit["plain"]["interval"][0] and fit["same"]["interval"][1] > fit["plain"]["interval"][1]
+    assert same["intervals"].startswith("calibrated on 30 hidden datasets")
+    assert fit["other"]["interval"] == pytest.approx(fit["plain"]["interval"])
+    assert "uncalibrated" in other["intervals"] and "preset 'quick', not 'test'" in other["intervals"]
+    bad = tmp_path / "bad.json"
+    bad.write_text('{"q68": 2}')
+    calls.clear()
+    with pytest.raises(ParameterError, match="bad.json: keys"):
+        diagnose.diagnose_many([(root / "hidden", tmp_path / "bad")], "test", simulator=simulator(calls),
+                               catalogue=CATALOGUE, reports=False, intervals=bad)
+    assert calls == []

@@ -462,3 +462,96 @@ def test_the_intervals_count_a_packing_that_scales_the_whole_signature():
 
     in68, in95 = _coverage(packing, 5100, n)
     assert 0.59 <= in68 / 200 <= 0.77 and 0.91 <= in95 / 200 <= 0.99, (in68, in95)
+
+
+# ------------------------------------------------------------------- intervals calibrated on known truths
+def test_the_conformal_factor_is_the_order_statistic_the_coverage_asks_for():
+    """Split conformal: with n scores, the ⌈(n + 1) c⌉-th smallest (Angelopoulos & Bates 2023, Thm. D.1); never below
+    1 (the likelihood's own interval is the narrowest stated); ∞ when n is too small for c."""
+    from extrudem import coverage
+    scores = np.arange(1.0, 100.0) / 10        # 0.1 ... 9.9, n = 99
+    assert coverage.conformal_factor(scores, 0.6827) == pytest.approx(6.9)   # ⌈100 × 0.6827⌉ = 69
+    assert coverage.conformal_factor(scores, 0.95) == pytest.approx(9.5)     # ⌈95⌉ = 95
+    assert coverage.conformal_factor(scores / 100, 0.95) == 1.0             # all well inside: the floor
+    assert coverage.conformal_factor([0.5, 2.0], 0.95) == math.inf          # ⌈3 × 0.95⌉ = 3 > 2
+    with pytest.raises(ValueError):
+        coverage.conformal_factor([1.0, float("nan")], 0.68)
+
+
+def _linear_problem(seed, noise_factor=1.0, truth=1.3):
+    """The linear signature of the analytic interval test above; the data's noise ``noise_factor`` times the stated σ."""
+    obs = design()
+    base = np.full(len(obs), 10.0)
+    g = np.linspace(1.0, 3.0, len(obs))
+    sigma = np.full(len(obs), 0.5)
+    data = base + truth * g + noise_factor * sigma * np.random.default_rng(seed).standard_normal(len(obs))
+    lik = ensemble.Likelihood(diagnosis.Measured(with_values(obs, data, sigma)), sigma, base,
+                              likelihood(obs, base, sigma).scatter, marginalise=False)
+    return lik, response("lin", [1.0, 3.0], [g, 3 * g]), g, sigma, data, base
+
+
+def test_the_score_is_the_least_factor_whose_interval_holds_the_truth():
+    """For a linear signature the deviance is quadratic, D(s) − D_min = ((s − ŝ)/h)² with h = 1/√Σ(g/σ)² (weighted
+    least squares): the score is that at the truth over 1 (68 %) and over 3.841 (95 %), and the calibrated fit's
+    interval holds the truth just above that factor and not just below it."""
+    from extrudem import coverage
+    lik, sig, g, sigma, data, base = _linear_problem(11, truth=1.3)
+    s_hat = float(np.sum(g * (data - base) / sigma ** 2) / np.sum((g / sigma) ** 2))
+    h = 1.0 / math.sqrt(float(np.sum((g / sigma) ** 2)))
+    truth = s_hat + 1.7 * h
+    s68, s95 = diagnosis.coverage_scores(lik, sig, truth)
+    assert s68 == pytest.approx(1.7 ** 2, rel=1e-4)
+    assert s95 == pytest.approx(1.7 ** 2 / stats.chi2.ppf(0.95, 1), rel=1e-4)
+    for q, inside in ((s68 * 1.001, True), (s68 * 0.999, False)):
+        f = diagnosis.fit_one(lik, sig, calibration=coverage.IntervalCalibration(q68=q, q95=1.0))
+        assert (f.interval[0] <= truth <= f.interval[1]) == inside, (q, f.interval, truth)
+    assert diagnosis.coverage_scores(lik, sig, 3.5) == (math.inf, math.inf)   # beyond the probed span [0, 3]
+
+
+def test_calibrated_intervals_hold_the_truth_as_often_as_they_say_where_the_likelihood_understates_the_noise():
+    """A world the likelihood misstates, fixed before the first run: the data's noise is 1.6 times the stated σ, so
+    the uncalibrated 68 % interval holds the truth with probability P(|Z| < 1/1.6) = 0.47 and the 95 % one 0.78.
+    Calibrated on 200 datasets (seeds 2000-2199), judged on 200 others (seeds 3000-3199): the calibrated intervals
+    must hold the truth as often as they say (99 % binomial ranges for 200), the uncalibrated ones must not."""
+    from extrudem import coverage
+    scores = np.array([diagnosis.coverage_scores(*_linear_problem(s, 1.6)[:2], 1.3) for s in range(2000, 2200)])
+    cal = coverage.IntervalCalibration.from_scores(scores[:, 0], scores[:, 1], "test", [])
+    # each factor is 1.6² × an order statistic of χ²(1) over its level's quantile: the ⌈201 c⌉-th of 200 draws, whose
+    # probability F lies in Beta(k, n − k + 1)'s 99 % range (a first bound, ±25 %, ignored that spread: 13 % at 95 %)
+    for q, c in ((cal.q68, coverage.LEVELS[0]), (cal.q95, coverage.LEVELS[1])):
+        k = math.ceil(201 * c)
+        F = stats.chi2.cdf(q / 1.6 ** 2 * stats.chi2.ppf(c, 1), 1)
+        assert stats.beta.ppf(0.005, k, 201 - k) <= F <= stats.beta.ppf(0.995, k, 201 - k), (q, c, F)
+    plain = calibrated = np.zeros(2)
+    for s in range(3000, 3200):
+        lik, sig = _linear_problem(s, 1.6)[:2]
+        for k, c in enumerate((None, cal)):
+            f = diagnosis.fit_one(lik, sig, calibration=c)
+            held = np.array([f.interval[0] <= 1.3 <= f.interval[1], f.interval95[0] <= 1.3 <= f.interval95[1]])
+            if k:
+                calibrated = calibrated + held
+            else:
+                plain = plain + held
+    assert 0.60 <= calibrated[0] / 200 <= 0.77 and 0.91 <= calibrated[1] / 200 <= 0.99, calibrated
+    assert plain[0] / 200 < 0.58 and plain[1] / 200 < 0.88, plain
+
+
+def test_an_interval_calibration_applies_only_to_its_design_and_preset_and_a_bad_file_is_named(tmp_path):
+    from extrudem import coverage
+    from extrudem.validate import ParameterError
+    obs = design()
+    keys = [coverage.design_key(o) for o in obs]
+    cal = coverage.IntervalCalibration.from_scores([0.5, 2.0, 3.0] * 10, [0.2, 0.5, 0.9] * 10, "test", keys, "made here")
+    path = tmp_path / "cal.json"
+    path.write_text(cal.to_json())
+    back = coverage.IntervalCalibration.read(path)
+    assert (back.q68, back.q95, back.design, back.datasets) == (cal.q68, cal.q95, sorted(keys), 30)
+    assert back.applies_to(keys, "test") == ""
+    assert "preset 'test', not 'quick'" in back.applies_to(keys, "quick")
+    assert "another design" in back.applies_to(keys[:-1], "test")
+    path.write_text(cal.to_json().replace('"q68": 3.0', '"q68": 0.5'))
+    with pytest.raises(ParameterError, match=r"cal.json: q68=0.5: must be >= 1"):
+        coverage.IntervalCalibration.read(path)
+    path.write_text("{")
+    with pytest.raises(ParameterError, match="cal.json: not readable as JSON"):
+        coverage.IntervalCalibration.read(path)

@@ -179,7 +179,8 @@ def cmd_diagnose(args):
                               seeds=range(1, args.packings + 1) if args.packings else None,
                               probe_seeds=tuple(range(1, args.probe_packings + 1)), probe_points=args.probe_points,
                               refine=args.refine, workers=args.workers, scheduler=args.scheduler, dry_run=args.dry_run,
-                              catalogue=_effects([])[1])
+                              catalogue=_effects([])[1],
+                              intervals=None if args.interval_calibration == "none" else args.interval_calibration)
     except (data.DataError, ParameterError) as e:
         print(f"extrudem diagnose: {e}", file=sys.stderr)
         return 2
@@ -393,6 +394,9 @@ def build_parser():
     _campaign_options(s)
     s.add_argument("--refine", type=int, default=2,
                    help="rounds of probes at the fitted strengths (default: %(default)s)")
+    s.add_argument("--interval-calibration", default="default", metavar="FILE",
+                   help="the intervals' calibration on hidden data of this design (extrudem.coverage; default: the one "
+                        "bundled for the preset, if the data are of its design; none: the likelihood's own)")
     s.add_argument("--out", default="results/diagnose", help="report folder (default: %(default)s)")
     s.set_defaults(func=cmd_diagnose)
 

@@ -21,6 +21,10 @@ defaults to ``out``), shared by every dataset diagnosed with the same ``runs`` f
    quarter in round 2, ... (so that datasets whose fits lie close share these runs): the response is known
    where the data point, its curvature too; a claimed pair is run together once.
 
+The intervals are calibrated (extrudem.coverage) when an interval calibration of the data's design and preset is
+given or bundled (``data/interval-calibration/<preset>.json``); otherwise they are the likelihood's own, and the
+summary says which.
+
 Then the comparison reports of the base and of the model with the claimed effects, the ledger of the two
 versions with their error plot, and ``diagnosis.html`` / ``diagnosis.json``.
 """
@@ -36,7 +40,7 @@ from pathlib import Path
 import numpy as np
 from scipy import stats
 
-from . import diagnosis, effects, ensemble, ledger, mix, pipeline, results, study
+from . import coverage, diagnosis, effects, ensemble, ledger, mix, pipeline, results, study
 from .results import write_json
 from .validate import require
 
@@ -162,6 +166,7 @@ class Case:
         self.preset, self.seeds = preset, list(seeds)
         self.probes = {}                                  # {effect: {strength: None}} probed so far
         self.confirmed = None
+        self.calibration, self.calibration_note = None, "uncalibrated: no interval calibration given"
 
     def model(self, seed=None, spec=None):
         return study.Model(self.preset, self.seeds[0] if seed is None else seed, spec or {}, nozzles=(),
@@ -195,15 +200,44 @@ def diagnose(data_dir, preset, out, **options):
     return summaries if options.get("dry_run") else summaries[0]
 
 
+BUNDLED_CALIBRATIONS = Path(__file__).resolve().parents[2] / "data" / "interval-calibration"
+
+
+def interval_calibration(given, preset):
+    """(IntervalCalibration or None, where it came from): ``given`` a path, "default" (the bundled file of the
+    preset, if there is one) or None (uncalibrated)."""
+    if given is None:
+        return None, "uncalibrated (none asked for)"
+    path = BUNDLED_CALIBRATIONS / f"{preset}.json" if given == "default" else Path(given)
+    if given == "default" and not path.is_file():
+        return None, f"uncalibrated: no interval calibration bundled for preset {preset!r}"
+    require("interval_calibration", str(path), path.is_file(), "an existing file (extrudem.coverage's JSON)")
+    return coverage.IntervalCalibration.read(path), str(path)
+
+
+def _calibrate(c, calibration, where):
+    """The case's intervals calibrated by ``calibration`` if it was made on the case's design and preset."""
+    if calibration is None:
+        c.calibration, c.calibration_note = None, where
+        return
+    why = calibration.applies_to([coverage.design_key(o) for o in c.used], c.preset)
+    c.calibration = None if why else calibration
+    c.calibration_note = (f"uncalibrated: {where} was {why}" if why else
+                          f"calibrated on {calibration.datasets} hidden datasets ({where}): factors "
+                          f"{calibration.q68:.3g} (68 %) and {calibration.q95:.3g} (95 %) on the deviance rise")
+
+
 def diagnose_many(cases, preset, seeds=None, probe_seeds=PROBE_SEEDS, probe_points=PROBE_POINTS, most_packings=10,
                   workers=2, progress=print, tolerance=0.1, refine=2, candidates=None, runs=None, scheduler=None,
-                  dry_run=False, simulator=None, catalogue=None, reports=True):
+                  dry_run=False, simulator=None, catalogue=None, reports=True, intervals="default"):
     """Diagnose several datasets [(data_dir, out)], their runs batched together (and shared where the datasets
     share the model's inputs). Runs go under ``runs`` (default: the first ``out``). ``seeds``: the base ensemble's
     packing seeds (default: 1 to FIRST_PACKINGS, then as many as the data need, at most ``most_packings``);
     ``probe_seeds`` must be among them. ``simulator``: see the module doc (default YadeSimulator);
     ``catalogue``: {name: effects.Candidate} (default: the plugin's); ``reports``: the comparison report of
-    each version (needs the YADE simulator's runs). Returns the summaries."""
+    each version (needs the YADE simulator's runs); ``intervals``: an interval calibration's path, "default" (the
+    bundled one of the preset, applied to data of its design) or None (the likelihood's own). Returns the
+    summaries."""
     t0 = time.time()
     fixed = seeds is not None
     seeds = list(seeds) if fixed else list(range(1, max(FIRST_PACKINGS, max(probe_seeds)) + 1))
@@ -211,6 +245,9 @@ def diagnose_many(cases, preset, seeds=None, probe_seeds=PROBE_SEEDS, probe_poin
     require("probe_seeds", list(probe_seeds), len(probe_seeds) >= 2 and set(probe_seeds) <= set(seeds),
             f"at least 2, among the base seeds {seeds}")
     cases = [Case(d, o, preset, seeds) for d, o in cases]
+    calibration, where = interval_calibration(intervals, preset)
+    for c in cases:
+        _calibrate(c, calibration, where)
     runs = cases[0].out if runs is None else Path(runs).resolve()
     simulator = simulator or YadeSimulator(runs, workers, scheduler, progress)
     catalogue = probes(catalogue if catalogue is not None else effects.catalogue_via_yade(), probe_points)
@@ -253,13 +290,14 @@ def _statistics(c, done, probe_seeds, names, catalogue, tolerance):
     c.responses = {n: ensemble.Response.from_runs(n, base, {x: {s: p[c.keep] for s, p in by_seed.items()}
                                                             for x, by_seed in probed[n].items()}, groups)
                    for n in names}
-    c.ranking = diagnosis.rank(c.likelihood, [c.responses[n] for n in names])
+    c.ranking = diagnosis.rank(c.likelihood, [c.responses[n] for n in names], calibration=c.calibration)
 
 
 def _diagnose(cases, done, probe_seeds, names, catalogue, tolerance, refine, most_packings):
     for c in cases:
         c.probes = {n: dict.fromkeys(catalogue[n].strengths) for n in names}
         c.probe_seeds = tuple(probe_seeds)
+        c.refine = refine
     done(_first_batch(cases, probe_seeds, names, catalogue))
     for c in cases:
         _statistics(c, done, probe_seeds, names, catalogue, tolerance)
@@ -320,6 +358,10 @@ def _finish(c, catalogue, runs, where, progress, tolerance, seconds, run_count):
         pipeline.compare(c.data_dir, m, folder, workers=where[0], progress=progress, tolerance=tolerance, runs=runs,
                          scheduler=where[1])
         reports[label] = str(folder / "report.html")
+    if c.calibration is not None:
+        unlike = c.calibration.unlike({"refine": c.refine, "packings": len(c.seeds), "probe_seeds": list(c.probe_seeds)})
+        if unlike:
+            c.calibration_note += f" (calibrated with other settings: {unlike}; its coverage here is not measured)"
     fit = (r.pairs[0] if len(r.claimed) == 2 else next(f for f in r.singles if f.effects == r.claimed)) \
         if r.claimed else None
     n, k = len(c.obs), len(r.claimed)
@@ -337,7 +379,7 @@ def _finish(c, catalogue, runs, where, progress, tolerance, seconds, run_count):
         "candidates": [_fit_row(f) for f in r.singles], "pairs": [_fit_row(f) for f in r.pairs],
         "claimed": list(r.claimed), "strengths": [_round(x) for x in r.strengths],
         "strength_attributes": [catalogue[e].attribute for e in r.claimed], "indistinct": r.indistinct,
-        "unseparated": r.unseparated, "verdict": r.verdict,
+        "unseparated": r.unseparated, "verdict": r.verdict, "intervals": c.calibration_note,
         "probes": {e: sorted(x) for e, x in c.probes.items()},
         "chi2_before": r.singles[0].baseline_chi2 if r.singles else None,
         "chi2_after": fit.chi2 if fit else None,
@@ -380,6 +422,7 @@ one speed and no trend with speed is tested.</p>
 <h2>Candidates</h2><p>One effect each, fitted on its response (probes on the base's packings, their paired
 differences and their uncertainty); ranked by BIC = deviance + k ln N.
 Claimed only when the likelihood-ratio p-value is below {alpha}/number of candidates.</p>{candidates}
+<p>Intervals: {intervals}.</p>
 <h2>Pairs</h2>{pairs}
 <h2>Probes and ledger</h2><p>Base packings {seeds}; every probe on packings {probe_seeds}.</p>{probes}<img src="ledger.png" alt="error against model version">{versions}
 <p>Comparison reports: {reports}</p><p>{seconds} s.</p>
@@ -418,7 +461,7 @@ def _page(out, s, ledger_path):
             scatter=", ".join(f"{k} {v:.1%}" for k, v in s["seed_scatter"].items()),
             failing=_table(s["failing"], ["experiment", "mix", "nozzle_mm", "time_s", "measured", "predicted", "sigma"]),
             findings="".join(f"<li>{html.escape(f['text'][0].upper() + f['text'][1:])}.</li>" for f in s["findings"]),
-            alpha=diagnosis.ALPHA, candidates=_table(s["candidates"], fit_cols), pairs=_table(s["pairs"], fit_cols),
+            alpha=diagnosis.ALPHA, intervals=html.escape(s["intervals"]), candidates=_table(s["candidates"], fit_cols), pairs=_table(s["pairs"], fit_cols),
             seeds=", ".join(map(str, s["seeds"])), probe_seeds=", ".join(map(str, s["probe_seeds"])),
             probes=_table([{"effect": e, "strengths": x} for e, x in s["probes"].items()], ["effect", "strengths"]),
             versions=_table(s["versions"], ["version", "effects", "chi2", "reduced_chi2", "mean_relative_error", "failing"]),

@@ -21,6 +21,8 @@ Conventions (residual = model − measurement, SI):
   intervals where the deviance is within inflation × F(1, ν)'s 68 / 95 % quantile of its minimum (profile
   likelihood; 1 and 3.84 when the inflation is 1 and P is large). χ² (rᵀC⁻¹r at the estimated scatter) is
   reported beside it.
+* **Calibrated intervals** (extrudem.coverage): on data of a design whose hidden strengths are known, the rise is
+  multiplied by a split-conformal factor q ≥ 1 per level, so that the stated coverage is the measured one.
 * **Verdict.** A candidate is claimed when the likelihood-ratio test against the model without it (the drop in
   deviance over the inflation, ~ F(1, ν) for one added parameter) gives p below ALPHA divided by the number of
   candidates (Bonferroni: no effect is invented by trying many). Candidates are ranked by the Bayesian information
@@ -179,8 +181,8 @@ def _grid(response, points=201):
     return np.unique(np.concatenate([np.linspace(response.low, response.high, points), response.strengths, [0.0]]))
 
 
-def fit_one(likelihood, response, candidates=1):
-    """Best strength of one effect over the span its probes cover (extrudem.ensemble.Response)."""
+def _profile(likelihood, response):
+    """(cost, grid, its values, the best strength, its deviance): the deviance along one effect's strength."""
     def cost(x):
         return likelihood.deviance(*response(x))
     grid = _grid(response)
@@ -190,12 +192,34 @@ def fit_one(likelihood, response, candidates=1):
     best = optimize.minimize_scalar(cost, bounds=(lo, hi), method="bounded",
                                     options={"xatol": 1e-7 * (response.high - response.low)})
     x, c = (float(best.x), float(best.fun)) if best.fun < values[k] else (float(grid[k]), float(values[k]))
+    return cost, grid, values, x, c
+
+
+def fit_one(likelihood, response, candidates=1, calibration=None):
+    """Best strength of one effect over the span its probes cover (extrudem.ensemble.Response); its intervals'
+    deviance rise times ``calibration``'s factors (extrudem.coverage.IntervalCalibration; None: 1)."""
+    cost, grid, values, x, c = _profile(likelihood, response)
     inflation, nu = likelihood.direction_inflation(*response(x))
+    rise = [inflation * _level(q, nu) * (1.0 if calibration is None else calibration.factor(q))
+            for q in (ONE_SIGMA, 0.95)]
     return Fit((response.effect,), (x,), c, likelihood.n, cost(0.0), likelihood.chi2(*response(x)),
                likelihood.chi2(np.zeros(likelihood.n)), candidates,
-               _interval(cost, grid, values, x, c + inflation * _level(ONE_SIGMA, nu)),
-               _interval(cost, grid, values, x, c + inflation * _level(0.95, nu)), (response.low, response.high),
-               inflation, nu)
+               _interval(cost, grid, values, x, c + rise[0]), _interval(cost, grid, values, x, c + rise[1]),
+               (response.low, response.high), inflation, nu)
+
+
+def coverage_scores(likelihood, response, truth):
+    """(s68, s95): the least factors on the 68 and 95 % intervals' deviance rise (fit_one) whose intervals, the
+    connected range around the best, hold ``truth``: the highest deviance between the best and the truth above
+    the best's, over each uncalibrated rise; ∞ outside the probed span (extrudem.coverage)."""
+    if not response.low <= truth <= response.high:
+        return math.inf, math.inf
+    cost, grid, values, x, c = _profile(likelihood, response)
+    inflation, nu = likelihood.direction_inflation(*response(x))
+    a, b = sorted((x, truth))
+    between = values[(grid > a) & (grid < b)]
+    peak = max([cost(truth)] + list(between)) - c
+    return tuple(max(peak, 0.0) / (inflation * _level(q, nu)) for q in (ONE_SIGMA, 0.95))
 
 
 def _level(coverage, nu):
@@ -278,10 +302,11 @@ def interval_text(interval, span, level="68 %"):
     return words + (" (the end of the probed range: not bounded there)" if open_low or open_high else "")
 
 
-def rank(likelihood, responses, alpha=ALPHA):
-    """Fit every candidate and every pair, decide what to claim, in plain words."""
+def rank(likelihood, responses, alpha=ALPHA, calibration=None):
+    """Fit every candidate and every pair, decide what to claim, in plain words; ``calibration``: the intervals'
+    factors (fit_one)."""
     K = len(responses)
-    singles = sorted((fit_one(likelihood, r, K) for r in responses), key=lambda f: f.bic)
+    singles = sorted((fit_one(likelihood, r, K, calibration) for r in responses), key=lambda f: f.bic)
     alone = {f.effects[0]: f.strengths[0] for f in singles}
     pairs = sorted((fit_pair(likelihood, a, b, K * (K - 1) // 2, (alone[a.effect], alone[b.effect]))
                     for a, b in combinations(responses, 2)), key=lambda f: f.bic)
