@@ -14,7 +14,9 @@ first run (2026-12-15), strengths from the physics and not from the probes:
 The diagnosis runs a reduced version of its defaults so that the campaign fits the suite: the base packings the
 data ask for, at most eight (default: ten), three probes per effect across its physical range on two packings
 (default: four on three), no refinement round (default: two; since session 17, for the suite's time: refinement made
-about 45 of the module's 190 runs, and it is tested on the fake model of tests/test_diagnose_simulator.py). The
+about 45 of the module's 190 runs, and it is tested on the fake model of tests/test_diagnose_simulator.py), and
+uncalibrated intervals (the bundled interval calibration was measured with three probe packings and four probes:
+its coverage at these settings is not; extrudem.coverage is tested in tests/test_diagnosis.py). The
 full defaults on eight hidden cases and five null sets: ``bench/hidden_campaign.py`` (docs/diagnosis.md).
 
 Success, as issue 14 states it: the hidden effect ranked first and claimed, its strength inside the fit's 95 %
@@ -30,7 +32,7 @@ from extrudem import diagnose, effects, ledger, report, synth
 
 HIDDEN = {"wall-slip": (1500.0, 0.03, 101), "herschel-bulkley": (-0.4, 0.03, 102), "thixotropy": (5.0, 0.03, 103)}
 NULLS = {"null-201": (0.02, 201), "null-202": (0.03, 202), "null-203": (0.04, 203)}
-SETTINGS = dict(probe_seeds=(1, 2), probe_points=3, refine=0, most_packings=8)
+SETTINGS = dict(probe_seeds=(1, 2), probe_points=3, refine=0, most_packings=8, intervals=None)
 
 
 @pytest.fixture(scope="module")
