@@ -34,7 +34,7 @@ def scored(bench, first, replicates):
 
 
 def count(rows, q68, q95):
-    return sum(r[3] <= q68 for r in rows), sum(r[4] <= q95 for r in rows)
+    return int(sum(r[3] <= q68 for r in rows)), int(sum(r[4] <= q95 for r in rows))
 
 
 def main():
