@@ -164,6 +164,7 @@ def test_an_interval_calibration_of_the_data_design_widens_the_intervals_and_ano
     assert fit["same"]["interval"][0] < fit["plain"]["interval"][0] and fit["same"]["interval"][1] > fit["plain"]["interval"][1]
     assert same["intervals"].startswith("calibrated on 30 hidden datasets")
     assert fit["other"]["interval"] == pytest.approx(fit["plain"]["interval"])
+    assert plain["intervals"].startswith("uncalibrated")   # the bundled calibration is of another design
     assert "uncalibrated" in other["intervals"] and "preset 'quick', not 'test'" in other["intervals"]
     bad = tmp_path / "bad.json"
     bad.write_text('{"q68": 2}')

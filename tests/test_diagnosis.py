@@ -541,11 +541,18 @@ def test_an_interval_calibration_applies_only_to_its_design_and_preset_and_a_bad
     from extrudem.validate import ParameterError
     obs = design()
     keys = [coverage.design_key(o) for o in obs]
-    cal = coverage.IntervalCalibration.from_scores([0.5, 2.0, 3.0] * 10, [0.2, 0.5, 0.9] * 10, "test", keys, "made here")
+    settings = {"refine": 0, "packings": 8, "probe_seeds": [1, 2, 3]}
+    s68, s95 = [0.5, 2.0, 3.0] * 10, [0.2, 0.5, 0.9] * 9 + [0.2, 0.5, math.inf]
+    cal = coverage.IntervalCalibration.from_scores(s68, s95, "test", keys, "made here", settings)
     path = tmp_path / "cal.json"
     path.write_text(cal.to_json())
     back = coverage.IntervalCalibration.read(path)
-    assert (back.q68, back.q95, back.design, back.datasets) == (cal.q68, cal.q95, sorted(keys), 30)
+    assert (back.q68, back.q95, back.design, back.datasets) == (3.0, math.inf, sorted(keys), 30)  # the 22nd and 30th
+    assert (back.scores68, back.scores95, back.settings, back.source) == (s68, s95, settings, "made here")
+    assert back.unlike(settings) == "" and back.unlike({**settings, "refine": 2}) == "refine 0 here 2"
+    few = coverage.IntervalCalibration.from_scores([0.5, 2.0], [0.1, 0.2], "test", keys)   # too few for 95 %: ∞
+    path.write_text(few.to_json())
+    assert coverage.IntervalCalibration.read(path).q95 == math.inf
     assert back.applies_to(keys, "test") == ""
     assert "preset 'test', not 'quick'" in back.applies_to(keys, "quick")
     assert "another design" in back.applies_to(keys[:-1], "test")
@@ -554,4 +561,7 @@ def test_an_interval_calibration_applies_only_to_its_design_and_preset_and_a_bad
         coverage.IntervalCalibration.read(path)
     path.write_text("{")
     with pytest.raises(ParameterError, match="cal.json: not readable as JSON"):
+        coverage.IntervalCalibration.read(path)
+    path.write_text(cal.to_json().replace('"q68": 3.0', '"q68": "x"'))
+    with pytest.raises(ParameterError, match="cal.json: q68, q95 and the scores must be numbers"):
         coverage.IntervalCalibration.read(path)

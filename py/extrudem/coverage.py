@@ -14,6 +14,7 @@ never below 1 (the likelihood's own interval is the narrowest one stated).
 import json
 import math
 from dataclasses import asdict, dataclass, field
+from pathlib import Path
 
 import numpy as np
 
@@ -60,7 +61,7 @@ class IntervalCalibration:
         if len(s68) != len(s95) or not s68:
             raise ValueError(f"scores: as many at 68 as at 95 %, at least one (got {len(s68)} and {len(s95)})")
         return cls(conformal_factor(s68, LEVELS[0]), conformal_factor(s95, LEVELS[1]), len(s68), preset,
-                   sorted(design), source, s68, s95, dict(settings or {}))
+                   sorted(design), source, settings=dict(settings or {}), scores68=s68, scores95=s95)
 
     def factor(self, coverage):
         return self.q68 if coverage == LEVELS[0] else self.q95
@@ -93,19 +94,26 @@ class IntervalCalibration:
     @classmethod
     def read(cls, path):
         try:
-            d = json.loads(open(path).read())
+            d = json.loads(Path(path).read_text())
         except (OSError, ValueError) as e:
             raise ParameterError(f"interval calibration {path}: not readable as JSON ({e})") from None
         known = set(cls.__dataclass_fields__)
-        if not {"q68", "q95", "preset", "design"} <= set(d) or set(d) - known:
-            raise ParameterError(f"interval calibration {path}: keys {sorted(d)}; expected {sorted(known)}")
-        inf = (lambda v: math.inf if v is None else float(v))
-        d["q68"], d["q95"] = inf(d["q68"]), inf(d["q95"])
+        if not isinstance(d, dict) or not {"q68", "q95", "preset", "design"} <= set(d) or set(d) - known:
+            raise ParameterError(f"interval calibration {path}: keys {sorted(d) if isinstance(d, dict) else d!r}; "
+                                 f"expected {sorted(known)}")
+        try:
+            inf = (lambda v: math.inf if v is None else float(v))
+            d["q68"], d["q95"] = inf(d["q68"]), inf(d["q95"])
+            d["scores68"] = [inf(s) for s in d.get("scores68", [])]
+            d["scores95"] = [inf(s) for s in d.get("scores95", [])]
+        except (TypeError, ValueError):
+            raise ParameterError(f"interval calibration {path}: q68, q95 and the scores must be numbers (or null: ∞)") \
+                from None
         for k in ("q68", "q95"):
             if not d[k] >= 1:
                 raise ParameterError(f"interval calibration {path}: {k}={d[k]!r}: must be >= 1")
-        d["scores68"] = [inf(s) for s in d.get("scores68", [])]
-        d["scores95"] = [inf(s) for s in d.get("scores95", [])]
+        if not (isinstance(d["preset"], str) and isinstance(d["design"], list) and isinstance(d.get("settings", {}), dict)):
+            raise ParameterError(f"interval calibration {path}: preset a string, design a list, settings a mapping")
         return cls(**d)
 
 
