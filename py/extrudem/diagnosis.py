@@ -139,7 +139,8 @@ class Fit:
     chi2: float = math.nan   # rᵀC⁻¹r at the fit, at the estimated packing scatter
     baseline_chi2: float = math.nan
     candidates: int = 1      # how many were tried (for the Bonferroni level)
-    interval: tuple = ()     # one effect: deviance within inflation × F(1, ν)'s 68 % quantile of the best (χ²₁: 1)
+    interval: tuple = ()     # one effect: deviance within q × inflation × F(1, ν)'s 68 % quantile of the best (χ²₁: 1;
+                             # q the interval calibration's factor, extrudem.coverage; 1 uncalibrated)
     interval95: tuple = ()   # one effect: the same at 95 % (χ²₁: 3.84)
     span: tuple = ()         # one effect: the strengths its response covers (the fit's range)
     inflation: float = 1.0   # the ensemble's own scatter along the fit's direction over the likelihood's
