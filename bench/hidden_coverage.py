@@ -71,7 +71,6 @@ def main():
                     help="diagnose's: a calibration file, default (the bundled one of the preset) or none")
     add_probe_seeds(ap)
     a = ap.parse_args()
-    intervals = None if a.interval_calibration == "none" else a.interval_calibration
     if a.first_seed <= a.pool:
         ap.error(f"--first-seed {a.first_seed}: the data packings must lie above the pool 1..{a.pool}")
     root = Path(a.out).resolve()
@@ -93,7 +92,7 @@ def main():
         found = diagnose.diagnose_many([(m[0], root / f"hidden-diagnosis{tag}" / c[0]) for c, m in mine], a.preset,
                                        seeds=seeds, probe_seeds=a.probe_seeds, refine=a.refine,
                                        runs=root / "runs", workers=a.workers,
-                                       reports=False, catalogue=catalogue, progress=None, intervals=intervals)
+                                       reports=False, catalogue=catalogue, progress=None, intervals=a.interval_calibration)
         for ((label, name, x, noise, seed, _), _), d in zip(mine, found):
             fit = next(c for c in d["candidates"] if c["effects"] == [name])
             rows.append({"case": label, "effect": name, "strength": x, "noise": noise, "data_seed": seed,
@@ -109,7 +108,7 @@ def main():
         found = diagnose.diagnose_many([(m[0], root / f"null-diagnosis{tag}" / c[0]) for c, m in mine], a.preset,
                                        seeds=seeds, probe_seeds=a.probe_seeds, refine=a.refine,
                                        runs=root / "runs", workers=a.workers,
-                                       reports=False, catalogue=catalogue, progress=None, intervals=intervals)
+                                       reports=False, catalogue=catalogue, progress=None, intervals=a.interval_calibration)
         for ((label, _, _, noise, seed, _), _), d in zip(mine, found):
             null_rows.append({"case": label, "noise": noise, "data_seed": seed, "rotation": r, "claimed": d["claimed"],
                               "strengths": d["strengths"], "best_p": min(c["p_value"] for c in d["candidates"]),

@@ -149,7 +149,7 @@ def test_an_interval_calibration_of_the_data_design_widens_the_intervals_and_ano
     from extrudem import coverage, diagnosis, pipeline
     from extrudem.validate import ParameterError
     (plain, _), _, root = diagnosed
-    keys = [coverage.design_key(o) for o in diagnosis.usable(pipeline.load(root / "hidden")[0])]
+    keys = [diagnose.design_key(o) for o in diagnosis.usable(pipeline.load(root / "hidden")[0])]
     runs, calls = [], []
     for preset, name in (("test", "same"), ("quick", "other")):
         path = tmp_path / f"{name}.json"

@@ -540,7 +540,8 @@ def test_an_interval_calibration_applies_only_to_its_design_and_preset_and_a_bad
     from extrudem import coverage
     from extrudem.validate import ParameterError
     obs = design()
-    keys = [coverage.design_key(o) for o in obs]
+    from extrudem.diagnose import design_key
+    keys = [design_key(o) for o in obs]
     settings = {"refine": 0, "packings": 8, "probe_seeds": [1, 2, 3]}
     s68, s95 = [0.5, 2.0, 3.0] * 10, [0.2, 0.5, 0.9] * 9 + [0.2, 0.5, math.inf]
     cal = coverage.IntervalCalibration.from_scores(s68, s95, "test", keys, "made here", settings)

@@ -180,7 +180,7 @@ def cmd_diagnose(args):
                               probe_seeds=tuple(range(1, args.probe_packings + 1)), probe_points=args.probe_points,
                               refine=args.refine, workers=args.workers, scheduler=args.scheduler, dry_run=args.dry_run,
                               catalogue=_effects([])[1],
-                              intervals=None if args.interval_calibration == "none" else args.interval_calibration)
+                              intervals=args.interval_calibration)
     except (data.DataError, ParameterError) as e:
         print(f"extrudem diagnose: {e}", file=sys.stderr)
         return 2

@@ -35,13 +35,6 @@ def conformal_factor(scores, coverage):
     return math.inf if rank > len(s) else max(float(s[rank - 1]), 1.0)
 
 
-def design_key(observation):
-    """What an observation is, for the design check: experiment, mix, nozzle [mm], time [s]."""
-    nozzle = "" if math.isnan(observation.nozzle) else f"{observation.nozzle * 1e3:g}"
-    time = "" if math.isnan(observation.time) else f"{observation.time:g}"
-    return f"{observation.experiment}|{observation.mix}|{nozzle}|{time}"
-
-
 @dataclass
 class IntervalCalibration:
     """Factors on the 68 and 95 % intervals' deviance rise, with what they were calibrated on."""
@@ -49,7 +42,7 @@ class IntervalCalibration:
     q95: float = 1.0
     datasets: int = 0
     preset: str = ""
-    design: list = field(default_factory=list)   # design_key of every observation in use
+    design: list = field(default_factory=list)   # extrudem.diagnose.design_key of every observation in use
     source: str = ""                             # how the calibration set was made (free text)
     settings: dict = field(default_factory=dict)  # the diagnosis's: refine, packings, probe_seeds
     scores68: list = field(default_factory=list)
@@ -115,6 +108,3 @@ class IntervalCalibration:
         if not (isinstance(d["preset"], str) and isinstance(d["design"], list) and isinstance(d.get("settings", {}), dict)):
             raise ParameterError(f"interval calibration {path}: preset a string, design a list, settings a mapping")
         return cls(**d)
-
-
-UNCALIBRATED = IntervalCalibration()

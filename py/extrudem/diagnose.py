@@ -203,10 +203,15 @@ def diagnose(data_dir, preset, out, **options):
 BUNDLED_CALIBRATIONS = Path(__file__).resolve().parents[2] / "data" / "interval-calibration"
 
 
+def design_key(o):
+    """An observation as an interval calibration's design names it: pipeline.observation_key as text."""
+    return "|".join("" if v is None else f"{v:g}" if isinstance(v, float) else str(v) for v in pipeline.observation_key(o))
+
+
 def interval_calibration(given, preset):
     """(IntervalCalibration or None, where it came from): ``given`` a path, "default" (the bundled file of the
-    preset, if there is one) or None (uncalibrated)."""
-    if given is None:
+    preset, if there is one), or None or "none" (uncalibrated)."""
+    if given is None or given == "none":
         return None, "uncalibrated (none asked for)"
     path = BUNDLED_CALIBRATIONS / f"{preset}.json" if given == "default" else Path(given)
     if given == "default" and not path.is_file():
@@ -220,7 +225,7 @@ def _calibrate(c, calibration, where):
     if calibration is None:
         c.calibration, c.calibration_note = None, where
         return
-    why = calibration.applies_to([coverage.design_key(o) for o in c.used], c.preset)
+    why = calibration.applies_to([design_key(o) for o in c.used], c.preset)
     c.calibration = None if why else calibration
     c.calibration_note = (f"uncalibrated: {where} was {why}" if why else
                           f"calibrated on {calibration.datasets} hidden datasets ({where}): factors "
@@ -236,7 +241,7 @@ def diagnose_many(cases, preset, seeds=None, probe_seeds=PROBE_SEEDS, probe_poin
     ``probe_seeds`` must be among them. ``simulator``: see the module doc (default YadeSimulator);
     ``catalogue``: {name: effects.Candidate} (default: the plugin's); ``reports``: the comparison report of
     each version (needs the YADE simulator's runs); ``intervals``: an interval calibration's path, "default" (the
-    bundled one of the preset, applied to data of its design) or None (the likelihood's own). Returns the
+    bundled one of the preset, applied to data of its design) or None / "none" (the likelihood's own). Returns the
     summaries."""
     t0 = time.time()
     fixed = seeds is not None
