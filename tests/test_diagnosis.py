@@ -3,6 +3,7 @@
 Most problems here have a negligible packing scatter (an ensemble whose packings differ by 1e-7), so the
 likelihood is the diagonal Gaussian one and the expectations are those of weighted least squares; the ensemble's
 own statistics (scatter, marginalisation, calibration) are tested at the end against independent expectations."""
+import functools
 import math
 
 import numpy as np
@@ -508,20 +509,15 @@ def test_the_score_is_the_least_factor_whose_interval_holds_the_truth():
     assert diagnosis.coverage_scores(lik, sig, 3.5) == (math.inf, math.inf)   # beyond the probed span [0, 3]
 
 
-def test_calibrated_intervals_hold_the_truth_as_often_as_they_say_where_the_likelihood_understates_the_noise():
+@functools.lru_cache(maxsize=1)
+def _understated_world():
     """A world the likelihood misstates, fixed before the first run: the data's noise is 1.6 times the stated σ, so
     the uncalibrated 68 % interval holds the truth with probability P(|Z| < 1/1.6) = 0.47 and the 95 % one 0.78.
-    Calibrated on 200 datasets (seeds 2000-2199), judged on 200 others (seeds 3000-3199): the calibrated intervals
-    must hold the truth as often as they say (99 % binomial ranges for 200), the uncalibrated ones must not."""
+    Calibrated on 200 datasets (seeds 2000-2199), judged on 200 others (seeds 3000-3199). Returns (the calibration,
+    the uncalibrated and the calibrated counts inside the 68 and 95 % intervals)."""
     from extrudem import coverage
     scores = np.array([diagnosis.coverage_scores(*_linear_problem(s, 1.6)[:2], 1.3) for s in range(2000, 2200)])
     cal = coverage.IntervalCalibration.from_scores(scores[:, 0], scores[:, 1], "test", [])
-    # each factor is 1.6² × an order statistic of χ²(1) over its level's quantile: the ⌈201 c⌉-th of 200 draws, whose
-    # probability F lies in Beta(k, n − k + 1)'s 99 % range (a first bound, ±25 %, ignored that spread: 13 % at 95 %)
-    for q, c in ((cal.q68, coverage.LEVELS[0]), (cal.q95, coverage.LEVELS[1])):
-        k = math.ceil(201 * c)
-        F = stats.chi2.cdf(q / 1.6 ** 2 * stats.chi2.ppf(c, 1), 1)
-        assert stats.beta.ppf(0.005, k, 201 - k) <= F <= stats.beta.ppf(0.995, k, 201 - k), (q, c, F)
     plain = calibrated = np.zeros(2)
     for s in range(3000, 3200):
         lik, sig = _linear_problem(s, 1.6)[:2]
@@ -532,8 +528,35 @@ def test_calibrated_intervals_hold_the_truth_as_often_as_they_say_where_the_like
                 calibrated = calibrated + held
             else:
                 plain = plain + held
+    return cal, plain, calibrated
+
+
+def test_calibrated_intervals_hold_the_truth_as_often_as_they_say_where_the_likelihood_understates_the_noise():
+    """In that world (_understated_world) the calibrated intervals must hold the truth as often as they say (99 %
+    binomial ranges for 200), the uncalibrated ones must not."""
+    _, plain, calibrated = _understated_world()
     assert 0.60 <= calibrated[0] / 200 <= 0.77 and 0.91 <= calibrated[1] / 200 <= 0.99, calibrated
     assert plain[0] / 200 < 0.58 and plain[1] / 200 < 0.88, plain
+
+
+@pytest.mark.xfail(reason="measured: q68 2.81 and q95 3.66 against 1.6² = 2.56 ± 25 %. This bound, written before the "
+                   "first run, ignores the sampling spread of a 95 % order statistic of 200 draws (~13 %); the test "
+                   "below, written after this failure, checks the order statistic's exact range instead")
+def test_the_calibrated_factors_are_the_noise_misstatement_squared():
+    """In that world each factor should be about 1.6² (the deviance rise at the truth is 1.6² χ²(1))."""
+    cal, _, _ = _understated_world()
+    assert cal.q68 == pytest.approx(1.6 ** 2, rel=0.25) and cal.q95 == pytest.approx(1.6 ** 2, rel=0.25)
+
+
+def test_the_calibrated_factors_lie_in_their_order_statistics_range():
+    """Written after the test above failed (session 31): each factor is 1.6² × an order statistic of χ²(1) over its
+    level's quantile, the ⌈201 c⌉-th of 200 draws, whose probability F lies in Beta(k, n − k + 1)'s 99 % range."""
+    from extrudem import coverage
+    cal, _, _ = _understated_world()
+    for q, c in ((cal.q68, coverage.LEVELS[0]), (cal.q95, coverage.LEVELS[1])):
+        k = math.ceil(201 * c)
+        F = stats.chi2.cdf(q / 1.6 ** 2 * stats.chi2.ppf(c, 1), 1)
+        assert stats.beta.ppf(0.005, k, 201 - k) <= F <= stats.beta.ppf(0.995, k, 201 - k), (q, c, F)
 
 
 def test_an_interval_calibration_applies_only_to_its_design_and_preset_and_a_bad_file_is_named(tmp_path):
