@@ -15,6 +15,10 @@ intervals; overall: top-1 rate and the coverage of the 68 and
 ``--first-seed S`` puts the hidden data on packings S, S + 1, ... (fresh data for a change chosen on 41..64), and
 ``--nulls K`` adds K null sets (no effect) on the packings after them, noise 2, 3, 4, 5 % in turn, each diagnosed
 against rotation 1 + (seed mod 4): their claims are the false-claim count on the same fresh packings.
+
+``--default-ensemble`` diagnoses every dataset as a user's ``extrudem diagnose`` does: the base packings 1, 2, ...
+as many as the data's uncertainty asks for (at most 10), no rotation; with ``--refine 2`` (diagnose's default) it
+is diagnose at its defaults. Its results are written beside the rotations', never over them.
 """
 import argparse
 import sys
@@ -33,9 +37,15 @@ from null_calibration import NOISES, PACKINGS, add_probe_seeds, ensembles, probe
 FIRST_DATA_SEED = 41
 
 
-def summary_path(root, first_seed, packings, probe_seeds=diagnose.PROBE_SEEDS):
+def ensemble_tag(packings, probe_seeds, default_ensemble=False, refine=0):
+    """The part of a result's name that tells its ensemble and refinement."""
+    return ("-defaults" if default_ensemble else size_tag(packings)) + probe_tag(probe_seeds) + \
+        (f"-refine{refine}" if refine else "")
+
+
+def summary_path(root, first_seed, packings, probe_seeds=diagnose.PROBE_SEEDS, default_ensemble=False, refine=0):
     return Path(root) / (f"hidden-coverage{'' if first_seed == FIRST_DATA_SEED else f'-from{first_seed}'}"
-                         f"{size_tag(packings)}{probe_tag(probe_seeds)}.json")
+                         f"{ensemble_tag(packings, probe_seeds, default_ensemble, refine)}.json")
 
 
 def hidden_datasets(first_seed, replicates):
@@ -67,6 +77,8 @@ def main():
                     help="base packings of each ensemble (bench/null_calibration.py)")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--out", required=True)
+    ap.add_argument("--default-ensemble", action="store_true",
+                    help="diagnose's own ensemble (packings 1, 2, ... as the data ask) instead of the rotations")
     ap.add_argument("--interval-calibration", default="default",
                     help="diagnose's: a calibration file, default (the bundled one of the preset) or none")
     add_probe_seeds(ap)
@@ -74,9 +86,9 @@ def main():
     if a.first_seed <= a.pool:
         ap.error(f"--first-seed {a.first_seed}: the data packings must lie above the pool 1..{a.pool}")
     root = Path(a.out).resolve()
-    tag = size_tag(a.packings) + probe_tag(a.probe_seeds)
+    tag = ensemble_tag(a.packings, a.probe_seeds, a.default_ensemble, a.refine)
     catalogue = effects.catalogue_via_yade()
-    rotations = ensembles(a.pool, a.packings, 4, a.probe_seeds)
+    rotations = [(0, None)] if a.default_ensemble else ensembles(a.pool, a.packings, 4, a.probe_seeds)
     cases = [(label, name, x, noise, seed, rotations[r % len(rotations)])
              for label, name, x, noise, seed, r in hidden_datasets(a.first_seed, a.replicates)]
     nulls = [(f"null-{seed}", None, 0.0, NOISES[k % len(NOISES)], seed, rotations[seed % len(rotations)])
@@ -96,7 +108,8 @@ def main():
         for ((label, name, x, noise, seed, _), _), d in zip(mine, found):
             fit = next(c for c in d["candidates"] if c["effects"] == [name])
             rows.append({"case": label, "effect": name, "strength": x, "noise": noise, "data_seed": seed,
-                         "rotation": r, "claimed": d["claimed"], "strengths": d["strengths"],
+                         "rotation": r, "seeds": d["seeds"], "intervals": d["intervals"],
+                         "claimed": d["claimed"], "strengths": d["strengths"],
                          "top1": d["claimed"][:1] == [name], "ranked_first": d["candidates"][0]["effects"] == [name],
                          "fit": fit["strengths"][0], "interval68": fit["interval"],
                          "interval95": fit["interval95"], "in68": fit["interval"][0] <= x <= fit["interval"][1],
@@ -115,7 +128,8 @@ def main():
                               "chi2_before": d["chi2_before"], "n": d["observations"]})
     t2 = time.time()
     n = len(rows)
-    summary = {"preset": a.preset, "replicates": a.replicates, "refine": a.refine, "packings": a.packings,
+    summary = {"preset": a.preset, "replicates": a.replicates, "refine": a.refine,
+               "packings": "diagnose's own" if a.default_ensemble else a.packings,
                "probe_seeds": list(a.probe_seeds),
                "synth_s": round(t1 - t0), "diagnose_s": round(t2 - t1), "datasets": n, "rows": rows}
     for key in ("top1", "ranked_first", "in68", "in95") if n else ():  # --replicates 0: null sets only
@@ -123,7 +137,7 @@ def main():
         summary[key] = {"count": k, "rate": k / n, "range95": binomial_range(k, n)}
     summary["nulls"] = null_rows
     summary["null_claims"] = sum(bool(r["claimed"]) for r in null_rows)
-    write_json(summary_path(root, a.first_seed, a.packings, a.probe_seeds), summary)
+    write_json(summary_path(root, a.first_seed, a.packings, a.probe_seeds, a.default_ensemble, a.refine), summary)
     print("| case | claimed | fit (68 % / 95 %) | in 68 / 95 |")
     print("|---|---|---|---|")
     for r in rows:
