@@ -7,6 +7,7 @@ changed; so a fresh clone needs nothing else.
 import argparse
 import os
 import sys
+from pathlib import Path
 
 from . import presets, runtime
 
@@ -140,14 +141,21 @@ def _seeds(text):
 
 
 def cmd_synth(args):
-    runtime.run_setup(quiet=True)
-    from . import synth
+    from . import data, synth
     from .validate import ParameterError
+    if args.like:
+        try:
+            synth.design_like(args.like)  # a malformed dataset stops here, before anything is set up
+        except (data.DataError, ParameterError) as e:
+            print(f"extrudem synth: {e}", file=sys.stderr)
+            return 2
+    runtime.run_setup(quiet=True)
     try:
         spec = _effects(args.effect)[0]
-        outcome = synth.synth_many([(spec, args.out, args.key)], args.noise, args.seed, preset=args.preset,
-                                   workers=args.workers, scheduler=args.scheduler, dry_run=args.dry_run)
-    except ParameterError as e:
+        noise = args.noise if args.noise is not None or args.like else 0.03
+        outcome = synth.synth_many([(spec, args.out, args.key)], noise, args.seed, preset=args.preset,
+                                   workers=args.workers, scheduler=args.scheduler, dry_run=args.dry_run, like=args.like)
+    except (data.DataError, ParameterError) as e:
         print(f"extrudem synth: {e}", file=sys.stderr)
         return 2
     if args.dry_run:
@@ -197,6 +205,40 @@ def cmd_diagnose(args):
         why = "to use it from now on (" if s["claimed"] else "to try the best candidate anyway (not claimed; "
         print(f"{why}its version joins the ledger): {command}")
     print(f"report: {args.out}/diagnosis.html ({s['seconds']:.0f} s)")
+    return 0
+
+
+def cmd_calibrate_intervals(args):
+    from . import calibrate_intervals as ci, data, synth
+    from .validate import ParameterError
+    settings = {"seeds": range(1, args.packings + 1) if args.packings else None,
+                "probe_seeds": tuple(range(1, args.probe_packings + 1)), "probe_points": args.probe_points,
+                "refine": args.refine}
+    try:
+        synth.design_like(args.data)  # a malformed dataset stops here, before anything is written or set up
+        runtime.run_setup(quiet=True)
+        catalogue = _effects([])[1]
+        if args.dry_run:
+            hidden = ci.hidden_strengths(catalogue, args.datasets, args.first_seed)
+            plan = synth.synth_many([({e: {catalogue[e].attribute: x}}, Path(args.out) / "data" / f"{e}-{i}", None,
+                                      args.first_seed + i, args.noise) for i, (e, x) in enumerate(hidden)],
+                                    None, 1, args.preset, work=args.runs or args.out, dry_run=True, like=args.data)
+            return _print_plan("calibrate-intervals", plan, args,
+                               then=f"then {args.datasets} diagnoses (their base and probe runs shared, as one "
+                                    "diagnosis's, with --runs a diagnosis's folder)")
+        c = ci.calibrate_intervals(args.data, args.preset, args.out, datasets=args.datasets,
+                                   first_seed=args.first_seed, noise=args.noise, runs=args.runs, catalogue=catalogue,
+                                   workers=args.workers, scheduler=args.scheduler, **settings)
+    except (data.DataError, ParameterError) as e:
+        print(f"extrudem calibrate-intervals: {e}", file=sys.stderr)
+        return 2
+    held = lambda scores: sum(s <= 1 for s in scores)  # noqa: E731
+    print(f"{c.datasets} hidden datasets like {args.data}: the likelihood's own 68 / 95 % intervals held the truth "
+          f"in {held(c.scores68)} / {held(c.scores95)}; factors on the deviance rise {c.q68:.3g} (68 %) and "
+          f"{c.q95:.3g} (95 %)")
+    print("to use it: ./bin/extrudem diagnose --data " + str(args.data) + f" --preset {args.preset} "
+          f"--interval-calibration {Path(args.out) / 'interval-calibration.json'}"
+          + ("" if args.runs is None else f" --out {args.runs}"))
     return 0
 
 
@@ -371,7 +413,11 @@ def build_parser():
     s = sub.add_parser("synth", help="a measurement dataset made by the model with hidden effects and noise")
     s.add_argument("--effect", action="append", default=[], metavar="NAME=VALUE",
                    help="an effect to hide in the data (repeatable; none: a null dataset)")
-    s.add_argument("--noise", type=float, default=0.03, help="relative measurement noise (default: %(default)s)")
+    s.add_argument("--noise", type=float, default=None,
+                   help="relative measurement noise (default: 0.03, or with --like each reading's stated uncertainty)")
+    s.add_argument("--like", default=None, metavar="DIR",
+                   help="a dataset folder (your measurements) whose observations, mixes and rheometer rows the "
+                        "synthetic dataset takes (default: the test design on the paper's mixes)")
     s.add_argument("--seed", type=int, default=1001,
                    help="packing and noise seed (default: %(default)s, outside the packings 1-10 diagnose uses)")
     _preset(s)
@@ -399,6 +445,29 @@ def build_parser():
                         "bundled for the preset, if the data are of its design; none: the likelihood's own)")
     s.add_argument("--out", default="results/diagnose", help="report folder (default: %(default)s)")
     s.set_defaults(func=cmd_diagnose)
+
+    s = sub.add_parser("calibrate-intervals", help="calibrate diagnose's 68 / 95 %% intervals on hidden datasets "
+                                                   "like yours (your observations, mixes and uncertainties)")
+    s.add_argument("--data", default=str(runtime.ROOT / "data" / "paper"),
+                   help="your dataset folder, the design to calibrate for (default: %(default)s)")
+    _preset(s)
+    s.add_argument("--datasets", type=_at_least(19), default=40,
+                   help="hidden datasets, the catalogue's effects in turn (default: %(default)s; at least 19)")
+    s.add_argument("--first-seed", type=_at_least(11), default=2001,
+                   help="packing of the first hidden dataset, the next one's +1 (default: %(default)s; above "
+                        "every packing a diagnosis uses)")
+    s.add_argument("--noise", type=float, default=None,
+                   help="relative noise of the hidden data (default: each reading's stated uncertainty)")
+    s.add_argument("--packings", type=_at_least(3), default=None, help="as diagnose's")
+    s.add_argument("--probe-packings", type=_at_least(2), default=3, help="as diagnose's (default: %(default)s)")
+    s.add_argument("--probe-points", type=_at_least(2), default=4, help="as diagnose's (default: %(default)s)")
+    s.add_argument("--refine", type=int, default=2, help="as diagnose's (default: %(default)s)")
+    s.add_argument("--workers", type=int, default=2, help="simultaneous runs (default: %(default)s)")
+    _campaign_options(s)
+    s.add_argument("--runs", default=None, metavar="DIR",
+                   help="folder holding the runs (default: --out); a diagnosis's --out shares its base and probes")
+    s.add_argument("--out", default="results/interval-calibration", help="folder to write (default: %(default)s)")
+    s.set_defaults(func=cmd_calibrate_intervals)
 
     s = sub.add_parser("test", help="set up, then run the test suite (pytest; YADE's own --test and --check)",
                        prefix_chars="\0")

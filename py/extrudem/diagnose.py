@@ -234,14 +234,16 @@ def _calibrate(c, calibration, where):
 
 def diagnose_many(cases, preset, seeds=None, probe_seeds=PROBE_SEEDS, probe_points=PROBE_POINTS, most_packings=10,
                   workers=2, progress=print, tolerance=0.1, refine=2, candidates=None, runs=None, scheduler=None,
-                  dry_run=False, simulator=None, catalogue=None, reports=True, intervals="default"):
+                  dry_run=False, simulator=None, catalogue=None, reports=True, intervals="default", truths=None):
     """Diagnose several datasets [(data_dir, out)], their runs batched together (and shared where the datasets
     share the model's inputs). Runs go under ``runs`` (default: the first ``out``). ``seeds``: the base ensemble's
     packing seeds (default: 1 to FIRST_PACKINGS, then as many as the data need, at most ``most_packings``);
     ``probe_seeds`` must be among them. ``simulator``: see the module doc (default YadeSimulator);
     ``catalogue``: {name: effects.Candidate} (default: the plugin's); ``reports``: the comparison report of
     each version (needs the YADE simulator's runs); ``intervals``: an interval calibration's path, "default" (the
-    bundled one of the preset, applied to data of its design) or None / "none" (the likelihood's own). Returns the
+    bundled one of the preset, applied to data of its design) or None / "none" (the likelihood's own); ``truths``:
+    for hidden data of known strength, [(effect, strength)] per case, whose summaries then hold the coverage scores
+    of that effect's fit (diagnosis.coverage_scores, None for ∞: an interval calibration's input). Returns the
     summaries."""
     t0 = time.time()
     fixed = seeds is not None
@@ -250,6 +252,9 @@ def diagnose_many(cases, preset, seeds=None, probe_seeds=PROBE_SEEDS, probe_poin
     require("probe_seeds", list(probe_seeds), len(probe_seeds) >= 2 and set(probe_seeds) <= set(seeds),
             f"at least 2, among the base seeds {seeds}")
     cases = [Case(d, o, preset, seeds) for d, o in cases]
+    require("truths", truths, truths is None or len(truths) == len(cases), "one (effect, strength) per dataset")
+    for c in cases:
+        c.packing_rule = len(seeds) if fixed else f"{len(seeds)}, then as the data ask, at most {most_packings}"
     calibration, where = interval_calibration(intervals, preset)
     for c in cases:
         _calibrate(c, calibration, where)
@@ -263,8 +268,12 @@ def diagnose_many(cases, preset, seeds=None, probe_seeds=PROBE_SEEDS, probe_poin
         done = Runs(simulator)
         _diagnose(cases, done, probe_seeds, names, catalogue, tolerance, refine, None if fixed else most_packings)
         where = (workers, scheduler) if reports else None
-        return [_finish(c, catalogue, runs, where, progress, tolerance, time.time() - t0, len(done.store))
-                for c in cases]
+        summaries = [_finish(c, catalogue, runs, where, progress, tolerance, time.time() - t0, len(done.store))
+                     for c in cases]
+        for c, s, (effect, x) in zip(cases, summaries, truths or ()):
+            s["coverage_scores"] = [None if math.isinf(v) else v
+                                    for v in diagnosis.coverage_scores(c.likelihood, c.responses[effect], x)]
+        return summaries
 
 
 def _first_batch(cases, probe_seeds, names, catalogue):
@@ -342,6 +351,11 @@ def _diagnose(cases, done, probe_seeds, names, catalogue, tolerance, refine, mos
     return cases
 
 
+def settings(c):
+    """The diagnosis's settings an interval calibration records and compares (coverage.IntervalCalibration.unlike)."""
+    return {"refine": c.refine, "packings": c.packing_rule, "probe_seeds": list(c.probe_seeds)}
+
+
 def _finish(c, catalogue, runs, where, progress, tolerance, seconds, run_count):
     """Ledger, comparison reports, diagnosis.html and diagnosis.json of one case."""
     r = c.ranking
@@ -364,7 +378,7 @@ def _finish(c, catalogue, runs, where, progress, tolerance, seconds, run_count):
                          scheduler=where[1])
         reports[label] = str(folder / "report.html")
     if c.calibration is not None:
-        unlike = c.calibration.unlike({"refine": c.refine, "packings": len(c.seeds), "probe_seeds": list(c.probe_seeds)})
+        unlike = c.calibration.unlike(settings(c))
         if unlike:
             c.calibration_note += f" (calibrated with other settings: {unlike}; its coverage here is not measured)"
     fit = (r.pairs[0] if len(r.claimed) == 2 else next(f for f in r.singles if f.effects == r.claimed)) \
@@ -372,7 +386,7 @@ def _finish(c, catalogue, runs, where, progress, tolerance, seconds, run_count):
     n, k = len(c.obs), len(r.claimed)
     summary = {
         "dataset": str(c.data_dir), "preset": c.preset, "seeds": list(c.seeds),
-        "probe_seeds": list(c.probe_seeds),
+        "probe_seeds": list(c.probe_seeds), "settings": settings(c),
         "packings_needed": getattr(c, "packings_needed", None), "packing_share": getattr(c, "packing_share", None),
         "observations": n, "seed_scatter": c.groups_scatter,
         "sigma": [[list(k), s] for k, s in sigma.items()],

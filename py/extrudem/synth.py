@@ -9,7 +9,11 @@ below the cone's base early in the lift, where the model's particles sit inside 
 range's end, as an instrument would, so the dataset always loads. Nothing in the folder names the effects, their strengths or the packing seed: the
 provenance reads ``synthetic measurement`` and the runs live outside it. The answer key (effects,
 strengths, noise, seed, noise-free values) is written to a separate file, by default beside the folder.
-The test design is each experiment's (extrudem.experiments: its ``design(preset)``).
+The test design is each experiment's (extrudem.experiments: its ``design(preset)``). With ``like`` (a dataset
+folder, a user's measurements) the design is that dataset's instead: its usable observations (extrudem.diagnosis.usable)
+and its mixes and rheometer rows, which are the model's inputs, so that a diagnosis of the synthetic data shares its
+runs with the diagnosis of the measurements; each synthetic reading then gets the relative uncertainty its measured
+one states, unless a noise is given.
 
 The packing seed of the runs is ``seed``; a diagnosis at another seed then meets the packing scatter a
 real specimen brings.
@@ -37,6 +41,16 @@ def design(preset):
     """Observation placeholders (value nan) of the preset's design: every experiment's, in the registry's order."""
     presets.check(preset)
     return [o for e in experiments.REGISTRY.values() for o in e.design(preset)]
+
+
+def design_like(like):
+    """The observations of the dataset folder ``like`` that a diagnosis uses (its design), each with its relative
+    uncertainty (stated uncertainty / |value|, nan where none is stated)."""
+    from .diagnosis import usable
+    observations = usable(data.load_dataset(like)[0])
+    require("like", str(like), bool(observations), "a dataset with at least one continuous measured observation")
+    return observations, np.array([o.uncertainty / abs(o.value) if o.uncertainty > 0 and o.value else math.nan
+                                   for o in observations])
 
 
 def default_key_path(out):
@@ -70,17 +84,25 @@ def synth(effects_spec, noise, seed, out, preset="test", key=None, work=None, wo
 
 
 def synth_many(cases, noise, seed, preset="test", work=None, workers=2, progress=print, scheduler=None,
-               dry_run=False):
+               dry_run=False, like=None):
     """Several datasets [(effects_spec, out, key or None)] of one design, their runs in one batch (``work``:
     default beside the first dataset); an item (effects_spec, out, key, seed, noise) has its own packing seed and
-    noise. Returns [(out, key)]; with ``dry_run`` runs and writes nothing and returns
-    study.plan's list."""
-    observations = design(preset)
+    noise. ``like``: a dataset folder whose design, mixes and rheometer rows the datasets take (the module doc);
+    with it a noise of None is each reading's own stated relative uncertainty. Returns [(out, key)]; with
+    ``dry_run`` runs and writes nothing and returns study.plan's list."""
+    presets.check(preset)
+    template = Path(like).resolve() if like else data.BUNDLED
+    observations, stated = design_like(template) if like else (design(preset), None)
     jobs = []
     for spec, out, key, *own in cases:
         case_seed, case_noise = own if own else (seed, noise)
-        require("noise", case_noise, isinstance(case_noise, (int, float)) and 0 <= case_noise <= 0.5,
-                "in [0, 0.5] (a fraction)")
+        if case_noise is None and stated is not None:
+            bad = [o.source for o, r in zip(observations, stated) if not 0 < r <= 0.5]
+            require("noise", None, not bad, f"a fraction in [0, 0.5], or stated uncertainties in (0, 50 %] of the "
+                    f"values of {template} (not so at {', '.join(bad[:3])})")
+            case_noise = stated
+        require("noise", case_noise, np.ndim(case_noise) == 1 or (
+            isinstance(case_noise, (int, float)) and 0 <= case_noise <= 0.5), "in [0, 0.5] (a fraction)")
         require("seed", case_seed, isinstance(case_seed, int) and case_seed >= 1, "an integer >= 1")
         out = Path(out).resolve()
         key = Path(key).resolve() if key else default_key_path(out)
@@ -90,18 +112,18 @@ def synth_many(cases, noise, seed, preset="test", work=None, workers=2, progress
         require("key", str(key), out not in key.parents, f"outside the dataset folder {out}")
         require("work", str(work), out not in work.parents and work != out, f"outside the dataset folder {out}")
     from .mix import inputs_digest
-    inputs = inputs_digest(data.BUNDLED)  # the paper's mixes and rheology: the runs diagnose makes of our datasets
+    inputs = inputs_digest(template)  # the template's mixes and rheology: the runs diagnose makes of our datasets
     models = [study.Model(preset, case_seed, spec, nozzles=(), inputs=inputs) for spec, _, _, case_seed, _ in jobs]
     if dry_run:
-        return study.plan([(observations, m, data.BUNDLED) for m in models], work)
+        return study.plan([(observations, m, template) for m in models], work)
     with results.exclusive([work], "extrudem synth"):
-        study.run_many(observations, models, work, data.BUNDLED, workers=workers, progress=progress,
+        study.run_many(observations, models, work, template, workers=workers, progress=progress,
                        scheduler=scheduler)
-        return [_write(observations, model, out, key, work, case_noise, case_seed)
+        return [_write(observations, model, out, key, work, case_noise, case_seed, template)
                 for model, (_, out, key, case_seed, case_noise) in zip(models, jobs)]
 
 
-def _write(observations, model, out, key, work, noise, seed):
+def _write(observations, model, out, key, work, noise, seed, template=data.BUNDLED):
     predict = study.predictor(study.load(observations, model, work), read=False)  # its instrument reads below
     clean = []
     for o in observations:
@@ -112,17 +134,17 @@ def _write(observations, model, out, key, work, noise, seed):
     measured = [OBSERVABLES[o.experiment].read(float(v)) for o, v in zip(observations, noisy(clean, noise, seed))]
 
     rows = []
-    for o, v in zip(observations, measured):
+    for o, v, relative in zip(observations, measured, np.broadcast_to(noise, len(observations))):
         unit, decimals = OBSERVABLES[o.experiment].written
         factor = 1.0 / OBSERVABLES[o.experiment].units[unit]
         rows.append({"experiment": o.experiment, "mix": o.mix,
                      "nozzle_mm": "" if math.isnan(o.nozzle) else f"{o.nozzle * 1e3:g}",
                      "time_s": "" if math.isnan(o.time) else f"{o.time:g}",
                      "value": f"{v * factor:.{decimals}f}", "unit": unit,
-                     "uncertainty": f"{abs(v) * noise * factor:.{decimals + 1}f}", "bound": "",
+                     "uncertainty": f"{abs(v) * relative * factor:.{decimals + 1}f}", "bound": "",
                      "provenance": PROVENANCE, "note": ""})
-    write_dataset(out, rows)
-    answer = {"effects": model.effects, "noise": noise, "seed": seed, "preset": model.preset, "dataset": str(out),
+    write_dataset(out, rows, template)
+    answer = {"effects": model.effects, "noise": noise if np.ndim(noise) == 0 else [float(r) for r in noise], "seed": seed, "preset": model.preset, "dataset": str(out),
               "runs": str(work), "noise_free": [
                   {"experiment": o.experiment, "mix": o.mix, "nozzle_m": None if math.isnan(o.nozzle) else o.nozzle,
                    "time_s": None if math.isnan(o.time) else o.time, "value_SI": v} for o, v in zip(observations, clean)]}
@@ -130,16 +152,18 @@ def _write(observations, model, out, key, work, noise, seed):
     return out, key
 
 
-def write_dataset(out, rows):
-    """The dataset folder ``out`` (replaced atomically): ``rows`` (dicts of extrudem.data.COLUMNS) after the paper's
-    rheometer rows, the model's inputs, and the bundled mixes; it must load (extrudem.data.load_dataset)."""
-    out = Path(out)
-    paper = [dict(r) for r in csv.DictReader(open(data.BUNDLED / "observations.csv")) if r["experiment"] in RHEOMETER]
+def write_dataset(out, rows, template=data.BUNDLED):
+    """The dataset folder ``out`` (replaced atomically): ``rows`` (dicts of extrudem.data.COLUMNS) after the
+    template's (by default the paper's) rheometer rows, the model's inputs, and its mixes; it must load
+    (extrudem.data.load_dataset)."""
+    out, template = Path(out), Path(template)
+    with open(template / "observations.csv", newline="") as f:
+        paper = [{k: r.get(k, "") for k in data.COLUMNS} for r in csv.DictReader(f) if r["experiment"] in RHEOMETER]
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(dir=out.parent, prefix=f".{out.name}."))
     try:
         (tmp / "observations.csv").write_text(_csv(paper + list(rows), data.COLUMNS))
-        shutil.copy(data.BUNDLED / "mixes.csv", tmp / "mixes.csv")
+        shutil.copy(template / "mixes.csv", tmp / "mixes.csv")
         data.load_dataset(tmp)  # what we hand over must load
         if out.exists():
             shutil.rmtree(out)
