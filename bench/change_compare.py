@@ -4,6 +4,9 @@ with the null sets' claims.
 
     python3 bench/change_compare.py --main OUT_MAIN --change OUT_CHANGE [--first-seed 301 --first-seed 325 ...]
 
+``--change-default-ensemble --change-refine 2`` reads the change's side from hidden_coverage's
+``--default-ensemble --refine 2`` results (diagnose at its defaults), which may lie in the same OUT as main's.
+
 Used for change K's rule (docs/diagnosis.md); the rule's readings are stated there, not decided here.
 """
 import argparse
@@ -18,12 +21,18 @@ from extrudem.diagnose import PROBE_SEEDS  # noqa: E402
 from hidden_coverage import binomial_range, summary_path  # noqa: E402
 from null_calibration import PACKINGS  # noqa: E402
 
-KEYS = ("top1", "ranked_first", "in68", "in95")
+KEYS = ("top1", "ranked_first", "in68", "in95", "wrong")
 
 
-def load(out, firsts, packings, probes):
-    summaries = [json.loads(summary_path(Path(out), f, packings, probes).read_text()) for f in firsts]
-    return [r for s in summaries for r in s["rows"]], [r for s in summaries for r in s.get("nulls", [])]
+def with_wrong(rows):
+    """Each row with ``wrong``: a claim that does not name the hidden effect."""
+    return [dict(r, wrong=bool(r["claimed"]) and r["effect"] not in r["claimed"]) for r in rows]
+
+
+def load(out, firsts, packings, probes, default_ensemble=False, refine=0):
+    summaries = [json.loads(summary_path(Path(out), f, packings, probes, default_ensemble, refine).read_text())
+                 for f in firsts]
+    return with_wrong([r for s in summaries for r in s["rows"]]), [r for s in summaries for r in s.get("nulls", [])]
 
 
 def main():
@@ -33,9 +42,12 @@ def main():
     ap.add_argument("--first-seed", type=int, action="append")
     ap.add_argument("--packings", type=int, default=PACKINGS)
     ap.add_argument("--probe-seeds", type=int, nargs="+", default=list(PROBE_SEEDS))
+    ap.add_argument("--change-default-ensemble", action="store_true", help="the change's side: diagnose's own ensemble")
+    ap.add_argument("--change-refine", type=int, default=0, help="the change's side: its refinement rounds")
     a = ap.parse_args()
     firsts = a.first_seed or [301, 325, 349]
-    (rows_m, nulls_m), (rows_c, nulls_c) = (load(o, firsts, a.packings, a.probe_seeds) for o in (a.main, a.change))
+    rows_m, nulls_m = load(a.main, firsts, a.packings, a.probe_seeds)
+    rows_c, nulls_c = load(a.change, firsts, a.packings, a.probe_seeds, a.change_default_ensemble, a.change_refine)
     if [r["case"] for r in rows_m] != [r["case"] for r in rows_c]:
         sys.exit("the two folders hold different datasets")
     cases = defaultdict(lambda: {k: [0, 0] for k in KEYS})
@@ -47,8 +59,8 @@ def main():
         for k in KEYS:
             row[k][0] += bool(m[k])
             row[k][1] += bool(c[k])
-    print("| case | datasets | named first main → change | ranked first | in 68 % | in 95 % |")
-    print("|---|---|---|---|---|---|")
+    print("| case | datasets | named first main → change | ranked first | in 68 % | in 95 % | wrong claims |")
+    print("|---|---|---|---|---|---|---|")
     for case, row in cases.items():
         print(f"| {case} | {datasets[case]} | " + " | ".join(f"{row[k][0]} → {row[k][1]}" for k in KEYS) + " |")
     n = len(rows_m)
