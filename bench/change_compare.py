@@ -48,8 +48,11 @@ def main():
     firsts = a.first_seed or [301, 325, 349]
     rows_m, nulls_m = load(a.main, firsts, a.packings, a.probe_seeds)
     rows_c, nulls_c = load(a.change, firsts, a.packings, a.probe_seeds, a.change_default_ensemble, a.change_refine)
-    if [r["case"] for r in rows_m] != [r["case"] for r in rows_c]:
+    if sorted(r["case"] for r in rows_m) != sorted(r["case"] for r in rows_c):
         sys.exit("the two folders hold different datasets")
+    order = {r["case"]: i for i, r in enumerate(rows_m)}  # the sides may list them in other orders (rotations)
+    rows_c = sorted(rows_c, key=lambda r: order[r["case"]])
+    nulls_c = sorted(nulls_c, key=lambda r: [m["case"] for m in nulls_m].index(r["case"]))
     cases = defaultdict(lambda: {k: [0, 0] for k in KEYS})
     datasets = defaultdict(int)
     for m, c in zip(rows_m, rows_c):
