@@ -288,8 +288,9 @@ def _test_targets(pytest_args):
 
 def cmd_test(args):
     runtime.run_setup()
+    durations = [] if any(a.startswith("--durations") for a in args.pytest_args) else ["--durations=20"]  # the suite's cost, in every CI log
     argv = [runtime.PYTHON, "-m", "pytest", *_test_targets(args.pytest_args), *_test_processes(args.pytest_args),
-            *args.pytest_args]
+            *durations, *args.pytest_args]
     env = runtime.yade_environment()
     env["PYTHONDONTWRITEBYTECODE"] = "1"
     os.chdir(runtime.ROOT)
