@@ -14,6 +14,8 @@ Chosen before the first run, with the reasons:
   would be ∞ or far above it); the judged datasets' truths inside the calibrated intervals at least as often as
   the lower end of a binomial's 95 % range at 68.27 % and 95 % (the conformal guarantee: coverage >= c).
 """
+import json
+
 import pytest
 from scipy import stats
 
@@ -56,8 +58,11 @@ def test_the_hidden_strengths_take_each_effect_in_turn_across_its_range():
 
 
 def test_the_factors_are_about_one_where_the_likelihood_is_about_right(world):
-    _, cal, _ = world
+    root, cal, _ = world
     assert cal.datasets == 20
+    table = json.loads((root / "cal-2001" / "calibration-datasets.json").read_text())
+    assert len(table["rows"]) == 20 and all(isinstance(r["in68_uncalibrated"], bool) for r in table["rows"])
+    assert all(r["dataset"].startswith("hidden-") and r["effect"] not in r["dataset"] for r in table["rows"])
     assert 1 <= cal.q68 <= 2 and 1 <= cal.q95 <= 2, (cal.q68, cal.q95)
 
 

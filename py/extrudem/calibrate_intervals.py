@@ -72,7 +72,7 @@ def calibrate_intervals(like, preset, out, datasets=DATASETS, first_seed=FIRST_S
         from . import effects
         catalogue = effects.catalogue_via_yade()
     hidden = hidden_strengths(catalogue, datasets, first_seed)
-    labels = [f"{e}={x:g}-{first_seed + i}" for i, (e, x) in enumerate(hidden)]
+    labels = [f"hidden-{first_seed + i}" for i in range(datasets)]  # names that do not tell the effect (keys do)
     made = synthesize([({e: {catalogue[e].attribute: x}}, out / "data" / label, out / "keys" / f"{label}.json",
                         first_seed + i, noise) for i, ((e, x), label) in enumerate(zip(hidden, labels))],
                       like, preset, runs, workers, scheduler, progress)
@@ -90,7 +90,8 @@ def calibrate_intervals(like, preset, out, datasets=DATASETS, first_seed=FIRST_S
                                                            design, source, settings)
     rows = [{"dataset": label, "effect": e, "strength": x, "packing": first_seed + i,
              "scores": s["coverage_scores"], "claimed": s["claimed"], "strengths": s["strengths"],
-             "in68_uncalibrated": inf(s["coverage_scores"][0]) <= 1, "in95_uncalibrated": inf(s["coverage_scores"][1]) <= 1}
+             "in68_uncalibrated": bool(inf(s["coverage_scores"][0]) <= 1),
+             "in95_uncalibrated": bool(inf(s["coverage_scores"][1]) <= 1)}
             for i, ((e, x), label, s) in enumerate(zip(hidden, labels, found))]
     finite = (lambda q: None if math.isinf(q) else q)
     write_json(out / "calibration-datasets.json", {"preset": preset, "like": str(Path(like).resolve()), "rows": rows,

@@ -271,7 +271,7 @@ def diagnose_many(cases, preset, seeds=None, probe_seeds=PROBE_SEEDS, probe_poin
         summaries = [_finish(c, catalogue, runs, where, progress, tolerance, time.time() - t0, len(done.store))
                      for c in cases]
         for c, s, (effect, x) in zip(cases, summaries, truths or ()):
-            s["coverage_scores"] = [None if math.isinf(v) else v
+            s["coverage_scores"] = [None if math.isinf(v) else float(v)
                                     for v in diagnosis.coverage_scores(c.likelihood, c.responses[effect], x)]
         return summaries
 
