@@ -33,16 +33,27 @@ DATASETS = 40       # ⌈(n + 1) 0.95⌉ <= n needs n >= 19; 40 gives each of 5 
 
 
 def hidden_strengths(catalogue, datasets, first_seed):
-    """[(effect, strength)]: the catalogue's effects in turn (by name), each strength uniform in u over the range."""
+    """[(effect, strength)]: the catalogue's effects in turn (by name), each strength uniform in the probes' u over
+    the range (diagnose.Probe.coordinate)."""
     rng = np.random.default_rng(first_seed)
+    probes = diagnose.probes(catalogue)
     names = sorted(catalogue)
     out = []
     for i in range(datasets):
-        c = catalogue[names[i % len(names)]]
-        scale = abs(c.default) or (c.high - c.low) / 10
-        u = rng.uniform(math.asinh(c.low / scale), math.asinh(c.high / scale))
-        out.append((c.name, float(f"{min(max(scale * math.sinh(u), c.low), c.high):.3g}")))
+        p = probes[names[i % len(names)]]
+        u = rng.uniform(p.coordinate(p.low), p.coordinate(p.high))
+        out.append((names[i % len(names)], diagnose._round(min(max(p.scale * math.sinh(u), p.low), p.high))))
     return out
+
+
+def hidden_items(catalogue, out, datasets, first_seed, noise):
+    """(hidden [(effect, strength)], labels, synth items [(effects_spec, data folder, key, packing, noise)]); the
+    labels do not tell the effect (the keys do)."""
+    hidden = hidden_strengths(catalogue, datasets, first_seed)
+    labels = [f"hidden-{first_seed + i}" for i in range(datasets)]
+    items = [({e: {catalogue[e].attribute: x}}, out / "data" / label, out / "keys" / f"{label}.json", first_seed + i,
+              noise) for i, ((e, x), label) in enumerate(zip(hidden, labels))]
+    return hidden, labels, items
 
 
 def synthesize_in_yade(items, like, preset, runs, workers, scheduler, progress):
@@ -53,11 +64,12 @@ def synthesize_in_yade(items, like, preset, runs, workers, scheduler, progress):
 
 def calibrate_intervals(like, preset, out, datasets=DATASETS, first_seed=FIRST_SEED, noise=None, runs=None,
                         catalogue=None, workers=2, scheduler=None, progress=print, synthesize=synthesize_in_yade,
-                        **diagnosis):
+                        dry_run=False, **diagnosis):
     """Calibrate the intervals for data like ``like`` (module doc); ``diagnosis``: extrudem.diagnose.diagnose_many's
     settings (seeds, probe_seeds, probe_points, refine, most_packings, tolerance, simulator); ``synthesize``: how
     the hidden datasets are made (default: synth in YADE; a test hands in a closed-form world). Returns the
-    coverage.IntervalCalibration, also written to ``out``/interval-calibration.json."""
+    coverage.IntervalCalibration, also written to ``out``/interval-calibration.json; with ``dry_run`` runs and
+    writes nothing and returns study.plan's list of the hidden datasets' runs."""
     require("datasets", datasets, isinstance(datasets, int) and datasets >= 19,
             "an integer >= 19 (fewer cannot state a 95 % factor: the ⌈(n + 1) 0.95⌉-th score must exist)")
     most = diagnosis.get("most_packings", 10)
@@ -65,23 +77,22 @@ def calibrate_intervals(like, preset, out, datasets=DATASETS, first_seed=FIRST_S
     used = max(list(seeds or []) + [most])
     require("first_seed", first_seed, isinstance(first_seed, int) and first_seed > used,
             f"an integer above the diagnosis's packings 1..{used}")
-    synth.design_like(like)  # a dataset that cannot be a template stops here, before any run
+    template = synth.design_like(like)[0]  # a dataset that cannot be a template stops here, before any run
     out = Path(out).resolve()
     runs = out if runs is None else Path(runs).resolve()
     if catalogue is None:
         from . import effects
         catalogue = effects.catalogue_via_yade()
-    hidden = hidden_strengths(catalogue, datasets, first_seed)
-    labels = [f"hidden-{first_seed + i}" for i in range(datasets)]  # names that do not tell the effect (keys do)
-    made = synthesize([({e: {catalogue[e].attribute: x}}, out / "data" / label, out / "keys" / f"{label}.json",
-                        first_seed + i, noise) for i, ((e, x), label) in enumerate(zip(hidden, labels))],
-                      like, preset, runs, workers, scheduler, progress)
+    hidden, labels, items = hidden_items(catalogue, out, datasets, first_seed, noise)
+    if dry_run:
+        return synth.synth_many(items, None, 1, preset, work=runs, dry_run=True, like=like)
+    made = synthesize(items, like, preset, runs, workers, scheduler, progress)
     found = diagnose.diagnose_many([(d, out / "diagnoses" / label) for (d, _), label in zip(made, labels)], preset,
                                    runs=runs, workers=workers, scheduler=scheduler, progress=progress, reports=False,
                                    catalogue=catalogue, intervals=None, truths=hidden, **diagnosis)
     inf = (lambda v: math.inf if v is None else v)
     scores = [[inf(v) for v in s["coverage_scores"]] for s in found]
-    design = sorted(diagnose.design_key(o) for o in synth.design_like(like)[0])
+    design = sorted(diagnose.design_key(o) for o in template)
     settings = found[0]["settings"]
     source = (f"extrudem calibrate-intervals: {datasets} datasets like {Path(like).resolve()} (packings "
               f"{first_seed}-{first_seed + datasets - 1}, noise {'as stated' if noise is None else noise}), the "

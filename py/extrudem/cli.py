@@ -217,21 +217,17 @@ def cmd_calibrate_intervals(args):
     try:
         synth.design_like(args.data)  # a malformed dataset stops here, before anything is written or set up
         runtime.run_setup(quiet=True)
-        catalogue = _effects([])[1]
-        if args.dry_run:
-            hidden = ci.hidden_strengths(catalogue, args.datasets, args.first_seed)
-            plan = synth.synth_many([({e: {catalogue[e].attribute: x}}, Path(args.out) / "data" / f"{e}-{i}", None,
-                                      args.first_seed + i, args.noise) for i, (e, x) in enumerate(hidden)],
-                                    None, 1, args.preset, work=args.runs or args.out, dry_run=True, like=args.data)
-            return _print_plan("calibrate-intervals", plan, args,
-                               then=f"then {args.datasets} diagnoses (their base and probe runs shared, as one "
-                                    "diagnosis's, with --runs a diagnosis's folder)")
         c = ci.calibrate_intervals(args.data, args.preset, args.out, datasets=args.datasets,
-                                   first_seed=args.first_seed, noise=args.noise, runs=args.runs, catalogue=catalogue,
-                                   workers=args.workers, scheduler=args.scheduler, **settings)
+                                   first_seed=args.first_seed, noise=args.noise, runs=args.runs,
+                                   catalogue=_effects([])[1], workers=args.workers, scheduler=args.scheduler,
+                                   dry_run=args.dry_run, **settings)
     except (data.DataError, ParameterError) as e:
         print(f"extrudem calibrate-intervals: {e}", file=sys.stderr)
         return 2
+    if args.dry_run:
+        return _print_plan("calibrate-intervals", c, args,
+                           then=f"then {args.datasets} diagnoses (their base and probe runs shared, as one "
+                                "diagnosis's, with --runs a diagnosis's folder)")
     held = lambda scores: sum(s <= 1 for s in scores)  # noqa: E731
     print(f"{c.datasets} hidden datasets like {args.data}: the likelihood's own 68 / 95 % intervals held the truth "
           f"in {held(c.scores68)} / {held(c.scores95)}; factors on the deviance rise {c.q68:.3g} (68 %) and "

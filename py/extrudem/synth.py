@@ -93,13 +93,13 @@ def synth_many(cases, noise, seed, preset="test", work=None, workers=2, progress
     presets.check(preset)
     template = Path(like).resolve() if like else data.BUNDLED
     observations, stated = design_like(template) if like else (design(preset), None)
+    unstated = [] if stated is None else [o.source for o, r in zip(observations, stated) if not 0 < r <= 0.5]
     jobs = []
     for spec, out, key, *own in cases:
         case_seed, case_noise = own if own else (seed, noise)
         if case_noise is None and stated is not None:
-            bad = [o.source for o, r in zip(observations, stated) if not 0 < r <= 0.5]
-            require("noise", None, not bad, f"a fraction in [0, 0.5], or stated uncertainties in (0, 50 %] of the "
-                    f"values of {template} (not so at {', '.join(bad[:3])})")
+            require("noise", None, not unstated, f"a fraction in [0, 0.5], or stated uncertainties in (0, 50 %] of "
+                    f"the values of {template} (not so at {', '.join(unstated[:3])})")
             case_noise = stated
         require("noise", case_noise, np.ndim(case_noise) == 1 or (
             isinstance(case_noise, (int, float)) and 0 <= case_noise <= 0.5), "in [0, 0.5] (a fraction)")
