@@ -7,7 +7,7 @@ Chosen before the first run, with the reasons:
 - the catalogue: the simulator test's two effects with the range [0, 3] instead of [0, 10] (found at the first run,
   before any result: at alpha 10 the fake model's slump is 368 mm, beyond the cone's 300, which no dataset may hold);
 - calibration on 20 datasets from packing 2001 (19 is the fewest that state a 95 % factor; each diagnosis here costs
-  about 1 s), judged on 20 others from 3001 (a seed the calibration never drew);
+  about 1 s), judged on 20 others from 3001 (a seed the calibration never drew), also through ``judge``;
 - refine 0 (the world's responses are linear, so refinement adds nothing but time);
 - expected: in this world the likelihood is about right (independent 3 % packing scatter, estimated from 4
   packings and carried by its Student-t), so each factor is at most 2 (a score taken on the wrong effect's fit
@@ -34,17 +34,18 @@ def fake_synthesize(items, like, preset, runs, workers, scheduler, progress):
             for spec, out, key, seed, noise in items]
 
 
-def calibrated(root, first_seed):
+def calibrated(root, first_seed, **options):
     return ci.calibrate_intervals(root / "mine", "test", root / f"cal-{first_seed}", datasets=20, first_seed=first_seed,
                                   catalogue=CATALOGUE, synthesize=fake_synthesize, simulator=simulator([]),
-                                  progress=None, **SETTINGS)
+                                  progress=None, **SETTINGS, **options)
 
 
 @pytest.fixture(scope="module")
 def world(tmp_path_factory):
     root = tmp_path_factory.mktemp("calibrate")
     write_dataset(root / "mine", {"alpha": {"k": 1.6}})
-    return root, calibrated(root, 2001), calibrated(root, 3001)
+    first = calibrated(root, 2001)
+    return root, first, calibrated(root, 3001, judge=root / "cal-2001" / "interval-calibration.json")
 
 
 def test_the_hidden_strengths_take_each_effect_in_turn_across_its_range():
@@ -67,12 +68,28 @@ def test_the_factors_are_about_one_where_the_likelihood_is_about_right(world):
 
 
 def test_calibrated_intervals_hold_fresh_truths_at_least_as_often_as_they_say(world):
-    _, cal, judge = world
-    n = judge.datasets
-    held68 = sum(s <= cal.q68 for s in judge.scores68)
-    held95 = sum(s <= cal.q95 for s in judge.scores95)
+    root, cal, fresh = world
+    n = fresh.datasets
+    held68 = sum(s <= cal.q68 for s in fresh.scores68)
+    held95 = sum(s <= cal.q95 for s in fresh.scores95)
     assert held68 >= stats.binom.ppf(0.025, n, coverage.LEVELS[0]), held68
     assert held95 >= stats.binom.ppf(0.025, n, coverage.LEVELS[1]), held95
+    # the judgement `--judge` writes: the first calibration's factors on the fresh scores, not the fresh factors
+    judged = json.loads((root / "cal-3001" / "calibration-datasets.json").read_text())["judgement"]
+    assert (judged["q68"], judged["q95"], judged["datasets"]) == (cal.q68, cal.q95, n)
+    assert (judged["held68"], judged["held95"]) == (held68, held95)
+    assert judged["range68"] == [int(k) for k in stats.binom.interval(0.95, n, coverage.LEVELS[0])]
+
+
+def test_a_judgement_on_the_calibrations_own_packings_or_of_another_preset_is_refused_before_any_run(world):
+    root, _, _ = world
+    path = root / "cal-2001" / "interval-calibration.json"
+    for preset, first_seed, why in (("test", 2011, "first_seed=2011.*packings 2011-2020 are in both"),
+                                    ("quick", 4001, "judge=.*calibrated at preset 'test', not 'quick'")):
+        with pytest.raises(ParameterError, match=why):
+            ci.calibrate_intervals(root / "mine", preset, root / "refused", datasets=20, first_seed=first_seed,
+                                   catalogue=CATALOGUE, synthesize=None, simulator=None, judge=path)
+    assert not (root / "refused").exists()
 
 
 def test_the_calibration_applies_to_the_users_diagnosis_and_names_other_settings(world, tmp_path):

@@ -56,6 +56,7 @@ def test_synth_like_refuses_readings_without_a_stated_uncertainty_and_writes_not
 @pytest.mark.parametrize("args, message", [
     (["--datasets", "10"], "10: must be an integer >= 19"),
     (["--first-seed", "3"], "3: must be an integer >= 11"),
+    (["--judge", "no-such-calibration.json"], "interval calibration no-such-calibration.json: not readable"),
 ])
 def test_calibrate_intervals_refuses_bad_input_and_writes_nothing(tmp_path, args, message):
     mine = user_dataset(tmp_path / "mine", ["slump,M3,,,160,mm,8,,my lab,"])

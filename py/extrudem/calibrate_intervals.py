@@ -64,12 +64,14 @@ def synthesize_in_yade(items, like, preset, runs, workers, scheduler, progress):
 
 def calibrate_intervals(like, preset, out, datasets=DATASETS, first_seed=FIRST_SEED, noise=None, runs=None,
                         catalogue=None, workers=2, scheduler=None, progress=print, synthesize=synthesize_in_yade,
-                        dry_run=False, **diagnosis):
+                        dry_run=False, judge=None, **diagnosis):
     """Calibrate the intervals for data like ``like`` (module doc); ``diagnosis``: extrudem.diagnose.diagnose_many's
     settings (seeds, probe_seeds, probe_points, refine, most_packings, tolerance, simulator); ``synthesize``: how
     the hidden datasets are made (default: synth in YADE; a test hands in a closed-form world). Returns the
     coverage.IntervalCalibration, also written to ``out``/interval-calibration.json; with ``dry_run`` runs and
-    writes nothing and returns study.plan's list of the hidden datasets' runs."""
+    writes nothing and returns study.plan's list of the hidden datasets' runs. ``judge``: the path of an earlier
+    interval-calibration.json of this design and preset, judged on these datasets (which must lie on other packings):
+    how often its factors hold their truths (IntervalCalibration.held), written to calibration-datasets.json."""
     require("datasets", datasets, isinstance(datasets, int) and datasets >= 19,
             "an integer >= 19 (fewer cannot state a 95 % factor: the ⌈(n + 1) 0.95⌉-th score must exist)")
     most = diagnosis.get("most_packings", 10)
@@ -78,6 +80,15 @@ def calibrate_intervals(like, preset, out, datasets=DATASETS, first_seed=FIRST_S
     require("first_seed", first_seed, isinstance(first_seed, int) and first_seed > used,
             f"an integer above the diagnosis's packings 1..{used}")
     template = synth.design_like(like)[0]  # a dataset that cannot be a template stops here, before any run
+    design = sorted(diagnose.design_key(o) for o in template)
+    if judge is not None:
+        path, judge = judge, coverage.IntervalCalibration.read(judge)
+        require("judge", str(path), not judge.applies_to(design, preset),
+                f"a calibration of this design and preset ({judge.applies_to(design, preset)})")
+        shared = sorted(set(judge.packings) & set(range(first_seed, first_seed + datasets)))
+        require("first_seed", first_seed, not shared,
+                f"such that the datasets lie on packings other than those {path} was calibrated on (packings "
+                f"{shared[0]}-{shared[-1]} are in both)" if shared else "")
     out = Path(out).resolve()
     runs = out if runs is None else Path(runs).resolve()
     if catalogue is None:
@@ -92,21 +103,25 @@ def calibrate_intervals(like, preset, out, datasets=DATASETS, first_seed=FIRST_S
                                    catalogue=catalogue, intervals=None, truths=hidden, **diagnosis)
     inf = (lambda v: math.inf if v is None else v)
     scores = [[inf(v) for v in s["coverage_scores"]] for s in found]
-    design = sorted(diagnose.design_key(o) for o in template)
     settings = found[0]["settings"]
     source = (f"extrudem calibrate-intervals: {datasets} datasets like {Path(like).resolve()} (packings "
               f"{first_seed}-{first_seed + datasets - 1}, noise {'as stated' if noise is None else noise}), the "
               f"catalogue's effects in turn at strengths uniform in asinh(x / default) over their ranges")
     calibration = coverage.IntervalCalibration.from_scores([s[0] for s in scores], [s[1] for s in scores], preset,
-                                                           design, source, settings)
+                                                           design, source, settings,
+                                                           packings=range(first_seed, first_seed + datasets))
     rows = [{"dataset": label, "effect": e, "strength": x, "packing": first_seed + i,
              "scores": s["coverage_scores"], "claimed": s["claimed"], "strengths": s["strengths"],
              "in68_uncalibrated": bool(inf(s["coverage_scores"][0]) <= 1),
              "in95_uncalibrated": bool(inf(s["coverage_scores"][1]) <= 1)}
             for i, ((e, x), label, s) in enumerate(zip(hidden, labels, found))]
     finite = (lambda q: None if math.isinf(q) else q)
-    write_json(out / "calibration-datasets.json", {"preset": preset, "like": str(Path(like).resolve()), "rows": rows,
-                                                   "q68": finite(calibration.q68), "q95": finite(calibration.q95),
-                                                   "settings": settings})
+    table = {"preset": preset, "like": str(Path(like).resolve()), "rows": rows, "q68": finite(calibration.q68),
+             "q95": finite(calibration.q95), "settings": settings}
+    if judge is not None:
+        table["judgement"] = judge.held(calibration.scores68, calibration.scores95) | {
+            "q68": finite(judge.q68), "q95": finite(judge.q95), "source": judge.source,
+            "settings_differ": judge.unlike(settings)}
+    write_json(out / "calibration-datasets.json", table)
     write_atomic(out / "interval-calibration.json", calibration.to_json())
     return calibration

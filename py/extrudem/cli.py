@@ -209,7 +209,7 @@ def cmd_diagnose(args):
 
 
 def cmd_calibrate_intervals(args):
-    from . import calibrate_intervals as ci, data, synth
+    from . import calibrate_intervals as ci, coverage, data, synth
     from .validate import ParameterError
     settings = {"seeds": range(1, args.packings + 1) if args.packings else None,
                 "probe_seeds": tuple(range(1, args.probe_packings + 1)), "probe_points": args.probe_points,
@@ -220,7 +220,7 @@ def cmd_calibrate_intervals(args):
         c = ci.calibrate_intervals(args.data, args.preset, args.out, datasets=args.datasets,
                                    first_seed=args.first_seed, noise=args.noise, runs=args.runs,
                                    catalogue=_effects([])[1], workers=args.workers, scheduler=args.scheduler,
-                                   dry_run=args.dry_run, **settings)
+                                   dry_run=args.dry_run, judge=args.judge, **settings)
     except (data.DataError, ParameterError) as e:
         print(f"extrudem calibrate-intervals: {e}", file=sys.stderr)
         return 2
@@ -232,6 +232,11 @@ def cmd_calibrate_intervals(args):
     print(f"{c.datasets} hidden datasets like {args.data}: the likelihood's own 68 / 95 % intervals held the truth "
           f"in {held(c.scores68)} / {held(c.scores95)}; factors on the deviance rise {c.q68:.3g} (68 %) and "
           f"{c.q95:.3g} (95 %)")
+    if args.judge:
+        j = coverage.IntervalCalibration.read(args.judge).held(c.scores68, c.scores95)
+        print(f"{args.judge} judged on them: its 68 % intervals held the truth in {j['held68']} of {j['datasets']}, "
+              f"its 95 % ones in {j['held95']} (intervals that hold as often as they say: {j['range68'][0]}-"
+              f"{j['range68'][1]} and {j['range95'][0]}-{j['range95'][1]}, binomial 95 % ranges)")
     print("to use it: ./bin/extrudem diagnose --data " + str(args.data) + f" --preset {args.preset} "
           f"--interval-calibration {Path(args.out) / 'interval-calibration.json'}"
           + ("" if args.runs is None else f" --out {args.runs}"))
@@ -463,6 +468,9 @@ def build_parser():
     _campaign_options(s)
     s.add_argument("--runs", default=None, metavar="DIR",
                    help="folder holding the runs (default: --out); a diagnosis's --out shares its base and probes")
+    s.add_argument("--judge", default=None, metavar="FILE",
+                   help="an earlier interval-calibration.json of this design: how often its factors hold these "
+                        "datasets' truths (make them on other packings: --first-seed)")
     s.add_argument("--out", default="results/interval-calibration", help="folder to write (default: %(default)s)")
     s.set_defaults(func=cmd_calibrate_intervals)
 

@@ -47,14 +47,30 @@ class IntervalCalibration:
     settings: dict = field(default_factory=dict)  # the diagnosis's: refine, packings, probe_seeds
     scores68: list = field(default_factory=list)
     scores95: list = field(default_factory=list)
+    packings: list = field(default_factory=list)  # the hidden datasets' packing seeds ([]: not recorded)
 
     @classmethod
-    def from_scores(cls, scores68, scores95, preset, design, source="", settings=None):
+    def from_scores(cls, scores68, scores95, preset, design, source="", settings=None, packings=()):
         s68, s95 = [float(s) for s in scores68], [float(s) for s in scores95]
         if len(s68) != len(s95) or not s68:
             raise ValueError(f"scores: as many at 68 as at 95 %, at least one (got {len(s68)} and {len(s95)})")
         return cls(conformal_factor(s68, LEVELS[0]), conformal_factor(s95, LEVELS[1]), len(s68), preset,
-                   sorted(design), source, settings=dict(settings or {}), scores68=s68, scores95=s95)
+                   sorted(design), source, settings=dict(settings or {}), scores68=s68, scores95=s95,
+                   packings=[int(p) for p in packings])
+
+    def held(self, scores68, scores95):
+        """These factors judged on other datasets scored so: how many of their truths the 68 / 95 % intervals
+        hold, beside the central 95 % range of that count for intervals that hold it as often as they say
+        (binomial; the conformal factor promises at least the level, so a count below the range fails)."""
+        from scipy import stats
+        n = len(scores68)
+        if n != len(scores95) or not n:
+            raise ValueError(f"scores: as many at 68 as at 95 %, at least one (got {n} and {len(scores95)})")
+        out = {"datasets": n, "q68": self.q68, "q95": self.q95}
+        for name, level, q, scores in (("68", LEVELS[0], self.q68, scores68), ("95", LEVELS[1], self.q95, scores95)):
+            out["held" + name] = int(sum(float(s) <= q for s in scores))
+            out["range" + name] = [int(k) for k in stats.binom.interval(0.95, n, level)]
+        return out
 
     def factor(self, coverage):
         return self.q68 if coverage == LEVELS[0] else self.q95
