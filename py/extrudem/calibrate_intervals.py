@@ -81,13 +81,14 @@ def calibrate_intervals(like, preset, out, datasets=DATASETS, first_seed=FIRST_S
             f"an integer above the diagnosis's packings 1..{used}")
     template = synth.design_like(like)[0]  # a dataset that cannot be a template stops here, before any run
     design = sorted(diagnose.design_key(o) for o in template)
-    if judge is not None:
-        path, judge = judge, coverage.IntervalCalibration.read(judge)
-        require("judge", str(path), not judge.applies_to(design, preset),
-                f"a calibration of this design and preset ({judge.applies_to(design, preset)})")
-        shared = sorted(set(judge.packings) & set(range(first_seed, first_seed + datasets)))
+    packings = range(first_seed, first_seed + datasets)
+    judged = None if judge is None else coverage.IntervalCalibration.read(judge)
+    if judged is not None:
+        require("judge", str(judge), not judged.applies_to(design, preset),
+                f"a calibration of this design and preset ({judged.applies_to(design, preset)})")
+        shared = sorted(set(judged.packings) & set(packings))
         require("first_seed", first_seed, not shared,
-                f"such that the datasets lie on packings other than those {path} was calibrated on (packings "
+                f"such that the datasets lie on packings other than those {judge} was calibrated on (packings "
                 f"{shared[0]}-{shared[-1]} are in both)" if shared else "")
     out = Path(out).resolve()
     runs = out if runs is None else Path(runs).resolve()
@@ -105,11 +106,11 @@ def calibrate_intervals(like, preset, out, datasets=DATASETS, first_seed=FIRST_S
     scores = [[inf(v) for v in s["coverage_scores"]] for s in found]
     settings = found[0]["settings"]
     source = (f"extrudem calibrate-intervals: {datasets} datasets like {Path(like).resolve()} (packings "
-              f"{first_seed}-{first_seed + datasets - 1}, noise {'as stated' if noise is None else noise}), the "
+              f"{packings[0]}-{packings[-1]}, noise {'as stated' if noise is None else noise}), the "
               f"catalogue's effects in turn at strengths uniform in asinh(x / default) over their ranges")
     calibration = coverage.IntervalCalibration.from_scores([s[0] for s in scores], [s[1] for s in scores], preset,
                                                            design, source, settings,
-                                                           packings=range(first_seed, first_seed + datasets))
+                                                           packings=packings)
     rows = [{"dataset": label, "effect": e, "strength": x, "packing": first_seed + i,
              "scores": s["coverage_scores"], "claimed": s["claimed"], "strengths": s["strengths"],
              "in68_uncalibrated": bool(inf(s["coverage_scores"][0]) <= 1),
@@ -118,10 +119,10 @@ def calibrate_intervals(like, preset, out, datasets=DATASETS, first_seed=FIRST_S
     finite = (lambda q: None if math.isinf(q) else q)
     table = {"preset": preset, "like": str(Path(like).resolve()), "rows": rows, "q68": finite(calibration.q68),
              "q95": finite(calibration.q95), "settings": settings}
-    if judge is not None:
-        table["judgement"] = judge.held(calibration.scores68, calibration.scores95) | {
-            "q68": finite(judge.q68), "q95": finite(judge.q95), "source": judge.source,
-            "settings_differ": judge.unlike(settings)}
+    if judged is not None:
+        table["judgement"] = judged.held(calibration.scores68, calibration.scores95) | {
+            "q68": finite(judged.q68), "q95": finite(judged.q95), "source": judged.source,
+            "settings_differ": judged.unlike(settings)}
     write_json(out / "calibration-datasets.json", table)
     write_atomic(out / "interval-calibration.json", calibration.to_json())
     return calibration

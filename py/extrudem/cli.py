@@ -5,6 +5,7 @@ missing, reuses the machine's cached YADE build and rebuilds our plugin if its s
 changed; so a fresh clone needs nothing else.
 """
 import argparse
+import json
 import os
 import sys
 from pathlib import Path
@@ -209,7 +210,7 @@ def cmd_diagnose(args):
 
 
 def cmd_calibrate_intervals(args):
-    from . import calibrate_intervals as ci, coverage, data, synth
+    from . import calibrate_intervals as ci, data, synth
     from .validate import ParameterError
     settings = {"seeds": range(1, args.packings + 1) if args.packings else None,
                 "probe_seeds": tuple(range(1, args.probe_packings + 1)), "probe_points": args.probe_points,
@@ -232,8 +233,8 @@ def cmd_calibrate_intervals(args):
     print(f"{c.datasets} hidden datasets like {args.data}: the likelihood's own 68 / 95 % intervals held the truth "
           f"in {held(c.scores68)} / {held(c.scores95)}; factors on the deviance rise {c.q68:.3g} (68 %) and "
           f"{c.q95:.3g} (95 %)")
-    if args.judge:
-        j = coverage.IntervalCalibration.read(args.judge).held(c.scores68, c.scores95)
+    if args.judge:  # as calibrate_intervals judged and wrote it
+        j = json.loads((Path(args.out) / "calibration-datasets.json").read_text())["judgement"]
         print(f"{args.judge} judged on them: its 68 % intervals held the truth in {j['held68']} of {j['datasets']}, "
               f"its 95 % ones in {j['held95']} (intervals that hold as often as they say: {j['range68'][0]}-"
               f"{j['range68'][1]} and {j['range95'][0]}-{j['range95'][1]}, binomial 95 % ranges)")
