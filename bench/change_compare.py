@@ -17,7 +17,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "py"))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from extrudem.diagnose import PROBE_SEEDS  # noqa: E402
+from extrudem.diagnosis.diagnose import PROBE_SEEDS  # noqa: E402
 from hidden_coverage import binomial_range, summary_path  # noqa: E402
 from null_calibration import PACKINGS  # noqa: E402
 

@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "py"))
-from extrudem import diagnosis, ensemble  # noqa: E402
+from extrudem.diagnosis import statistics, ensemble  # noqa: E402
 
 N = 16
 GROUPS = np.array([0] * 8 + [1] * 4 + [2] * 4)
@@ -52,12 +52,12 @@ def specimen(seed, effect=None, x=0.0, common=0.08, own=0.04, response=0.0):
 def diagnose(data, noise, seeds, probe_seeds, **kw):
     Y = np.array([specimen(s, **kw) for s in seeds])
     scatter = ensemble.estimate_scatter(Y, GROUPS)
-    lik = ensemble.Likelihood(diagnosis.Measured([Obs(v) for v in data]), noise * np.abs(data), Y.mean(0), scatter,
-                              deviations=Y - Y.mean(0))  # as extrudem.diagnose: the test along the fit's direction
+    lik = ensemble.Likelihood(statistics.Measured([Obs(v) for v in data]), noise * np.abs(data), Y.mean(0), scatter,
+                              deviations=Y - Y.mean(0))  # as extrudem.diagnosis.diagnose: the test along the fit's direction
     base = {s: Y[i] for i, s in enumerate(seeds) if s in probe_seeds}
     responses = [ensemble.Response.from_runs(e, base, {x: {s: specimen(s, e, x, **kw) for s in probe_seeds}
                                                         for x in PROBES[e]}, GROUPS) for e in PATTERN]
-    return diagnosis.rank(lik, responses)
+    return statistics.rank(lik, responses)
 
 
 def main():
@@ -71,7 +71,7 @@ def main():
     ap.add_argument("--hidden-only", action="store_true", help="skip the null datasets (coverage only)")
     a = ap.parse_args()
     kw = {"response": a.response_own}
-    print(f"alpha {diagnosis.ALPHA} over {len(PATTERN)} candidates (Bonferroni); noise {a.noise:.0%}; "
+    print(f"alpha {statistics.ALPHA} over {len(PATTERN)} candidates (Bonferroni); noise {a.noise:.0%}; "
           f"{a.datasets} null and {a.datasets} hidden datasets per row")
     print("| packings | false claims (rate, 95 % upper) | hidden: top-1 right | inside 68 % | inside 95 % | s per dataset |")
     print("|---|---|---|---|---|---|")

@@ -17,7 +17,8 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "py"))
-from extrudem import diagnose, effects, synth  # noqa: E402
+from extrudem.diagnosis import diagnose, synth
+from extrudem.model import effects  # noqa: E402
 from extrudem.results import write_json  # noqa: E402
 
 HIDDEN = [("wall-slip", 100.0, 0.03), ("wall-slip", 1500.0, 0.05), ("thixotropy", 0.5, 0.02),

@@ -29,7 +29,8 @@ from scipy import stats
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "py"))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from extrudem import diagnose, effects, synth  # noqa: E402
+from extrudem.diagnosis import diagnose, synth
+from extrudem.model import effects  # noqa: E402
 from extrudem.results import write_json  # noqa: E402
 from hidden_campaign import HIDDEN  # noqa: E402
 from null_calibration import NOISES, PACKINGS, add_probe_seeds, ensembles, probe_tag, size_tag  # noqa: E402

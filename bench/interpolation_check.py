@@ -21,7 +21,8 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "py"))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from extrudem import diagnose, diagnosis, effects, ensemble  # noqa: E402
+from extrudem.diagnosis import diagnose, statistics, ensemble
+from extrudem.model import effects  # noqa: E402
 from extrudem.results import write_json  # noqa: E402
 from hidden_campaign import HIDDEN  # noqa: E402
 from null_calibration import PACKINGS, add_probe_seeds, ensembles, probe_tag  # noqa: E402
@@ -38,7 +39,7 @@ class Values:
 
 
 class InCoordinate:
-    """A Response interpolated linearly in u(x) instead of x, on its own span: what diagnosis.fit_one takes."""
+    """A Response interpolated linearly in u(x) instead of x, on its own span: what statistics.fit_one takes."""
 
     def __init__(self, response, u):
         self.effect, self.low, self.high, self.strengths = response.effect, response.low, response.high, response.strengths
@@ -108,7 +109,7 @@ def main():
         for key, response in (("linear_in_x", c.responses[name]),
                               ("linear_in_u", InCoordinate(c.responses[name], catalogue[name].coordinate))):
             error = response(x)[0] - measured
-            fit = diagnosis.fit_one(lik, response)
+            fit = statistics.fit_one(lik, response)
             row[key] = {"rms_error_over_sigma": float(np.sqrt(np.mean((error / sigma) ** 2))),
                         "fit": fit.strengths[0], "interval68": list(fit.interval)}
         rows.append(row)

@@ -1,4 +1,4 @@
-"""Calibrate the diagnosis's 68 / 95 % intervals on hidden datasets of known strength (extrudem.coverage), and
+"""Calibrate the diagnosis's 68 / 95 % intervals on hidden datasets of known strength (extrudem.diagnosis.coverage), and
 measure what the calibration gives on other datasets.
 
 The hidden datasets of bench/hidden_coverage.py under OUT (its blocks of eight cases × ``--replicates``, each
@@ -16,7 +16,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "py"))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from extrudem import coverage, diagnose, diagnosis  # noqa: E402
+from extrudem.diagnosis import coverage, diagnose, statistics  # noqa: E402
 from extrudem.results import write_atomic, write_json  # noqa: E402
 from hidden_coverage import binomial_range, hidden_datasets  # noqa: E402
 from interpolation_check import Signatures, arguments  # noqa: E402
@@ -27,7 +27,7 @@ def scored(bench, first, replicates):
     out = []
     for label, name, x, _, _, rotation in hidden_datasets(first, replicates):
         c = bench.diagnosed(label, rotation, "calibration")
-        s68, s95 = diagnosis.coverage_scores(c.likelihood, c.responses[name], x)
+        s68, s95 = statistics.coverage_scores(c.likelihood, c.responses[name], x)
         out.append((f"{name}={x:g}", x, label, s68, s95, sorted(diagnose.design_key(o) for o in c.used)))
         print(f"{label}: scores {s68:.3g} (68 %), {s95:.3g} (95 %)", flush=True)
     return out

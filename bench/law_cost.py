@@ -16,7 +16,7 @@ import numpy as np
 from yade import O
 import yade
 
-from extrudem import hcss
+from extrudem.model import hcss
 
 parser = argparse.ArgumentParser(prog="law_cost.py")
 parser.add_argument("--side", type=int, default=12, help="particles per lattice edge")

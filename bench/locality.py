@@ -16,7 +16,7 @@ from yade import O, utils
 import yade
 import yade.timing
 
-from extrudem import hcss, packing
+from extrudem.model import hcss, packing
 
 parser = argparse.ArgumentParser(prog="locality.py")
 parser.add_argument("packing")

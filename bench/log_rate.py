@@ -5,7 +5,7 @@
 #   /usr/bin/python3 bench/log_rate.py RUN.log [OTHER.log ...] [--window 1.0] [--phase extrusion] [--after-reload 0.15]
 #
 # Prints, per window [s of simulated time], the steps per wall second of each log side by side, and the ratio
-# of the later logs to the first. With --after-reload W, for a log with checkpoints (extrudem.checkpoint): the
+# of the later logs to the first. With --after-reload W, for a log with checkpoints (extrudem.experiments.checkpoint): the
 # steps per second in the first W simulated seconds after each checkpoint's reload against the last W before
 # the next one, in one run on one machine state: whether a reload (interactions in their bodies' order again)
 # makes the steps cheaper, and how fast that decays.

@@ -30,7 +30,8 @@ import numpy as np
 from scipy import stats
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "py"))
-from extrudem import diagnose, effects, synth  # noqa: E402
+from extrudem.diagnosis import diagnose, synth
+from extrudem.model import effects  # noqa: E402
 from extrudem.results import write_json  # noqa: E402
 
 NOISES = (0.02, 0.03, 0.04, 0.05)

@@ -1,5 +1,5 @@
 """How many readings of the hidden datasets sit at their observable's range's end (an instrument's reading of a value
-outside it, extrudem.synth), and how many of the model's own values at the data packings (the answer keys'
+outside it, extrudem.diagnosis.synth), and how many of the model's own values at the data packings (the answer keys'
 noise-free values) lie outside the range: per case, for change K's rule (docs/diagnosis.md).
 
     python3 bench/readings_at_range_end.py --out OUT [--first-seed 301 --first-seed 325 --first-seed 349]
@@ -14,7 +14,8 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "py"))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from extrudem import data, experiments  # noqa: E402
+from extrudem.evidence import data
+from extrudem import experiments  # noqa: E402
 from hidden_coverage import hidden_datasets  # noqa: E402
 
 

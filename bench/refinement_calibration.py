@@ -29,8 +29,8 @@ from scipy import stats
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "py"))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from diagnosis_calibration import PATTERN  # noqa: E402  (the older bench's effect patterns, the same 16 readings)
-from extrudem import diagnose, synth  # noqa: E402
-from extrudem.effects import Candidate  # noqa: E402
+from extrudem.diagnosis import diagnose, synth  # noqa: E402
+from extrudem.model.effects import Candidate  # noqa: E402
 from extrudem.experiments import OBSERVABLES  # noqa: E402
 from extrudem.results import write_json  # noqa: E402
 

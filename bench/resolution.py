@@ -9,7 +9,7 @@ The presets' own factors are 4 (``test``) and 3 (``quick``); 1 is the paper's re
     python3 bench/resolution.py --mix M1 --scales 4 3 2.5 2 --seeds 1 2 3 --out /tmp/resolution
     python3 bench/resolution.py --table --out /tmp/resolution        # the table of what has finished
 
-Runs go through extrudem.campaign (two at a time here, one OpenMP thread each; on a Dask cluster with
+Runs go through extrudem.runs.campaign (two at a time here, one OpenMP thread each; on a Dask cluster with
 EXTRUDEM_SCHEDULER); a rerun skips what is done and resumes nothing half-done (a slump at these sizes has no
 checkpoints). Per factor: the calibrated F_max,comp factor, the slump and the slump flow (mean, sd and each
 packing), the particles, the steps and the wall time of each run (a time is clean only when nothing else ran).
@@ -23,7 +23,8 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "py"))
-from extrudem import campaign, runtime  # noqa: E402
+from extrudem.runs import campaign
+from extrudem import runtime  # noqa: E402
 from extrudem.results import write_json  # noqa: E402
 from extrudem.experiments import slump  # noqa: E402
 

@@ -19,7 +19,8 @@ from yade import O
 import yade
 import yade.timing
 
-from extrudem import scenario_io, scene
+from extrudem.experiments import scenario_io
+from extrudem.model import scene
 from extrudem.experiments import extrusion, slump
 
 parser = argparse.ArgumentParser(prog="scene_cost.py")

@@ -11,7 +11,7 @@ import time
 from yade import O, utils
 import yade
 
-from extrudem import scene
+from extrudem.model import scene
 
 parser = argparse.ArgumentParser(prog="step_overhead.py")
 parser.add_argument("--calls", type=int, default=50)

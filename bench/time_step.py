@@ -21,7 +21,8 @@ import time
 
 from yade import O
 
-from extrudem import effects, hcss, scenario_io
+from extrudem.model import effects, hcss
+from extrudem.experiments import scenario_io
 from extrudem.experiments import extrusion, slump
 
 parser = argparse.ArgumentParser(prog="time_step.py")

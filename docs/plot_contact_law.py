@@ -2,7 +2,7 @@
 #
 #   bin/yade-extrudem -n -x docs/plot_contact_law.py docs/force-separation.png
 #
-# Two particles (cores 2 mm, shells 0.5 mm, extrudem.lawtester.material()) are driven through
+# Two particles (cores 2 mm, shells 0.5 mm, extrudem.model.lawtester.material()) are driven through
 # compression into the cores, unloading into tension, reloading, and separation to rupture.
 import sys
 
@@ -10,7 +10,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
-from extrudem import lawtester as lt
+from extrudem.model import lawtester as lt
 
 out = sys.argv[1] if len(sys.argv) > 1 else "docs/force-separation.png"
 m = lt.material()

@@ -16,7 +16,8 @@ import sys
 
 from yade import O
 
-from extrudem import calibration, checkpoint, results, scenario_io
+from extrudem.experiments import calibration, checkpoint, scenario_io
+from extrudem import results
 from extrudem.experiments import slump
 
 args = scenario_io.arguments("calibrate.py", dict(mix="M1", preset="test", seed=1, out="results/calibration",

@@ -14,7 +14,8 @@ import sys
 
 from yade import O
 
-from extrudem import checkpoint, presets, results, scenario_io
+from extrudem.experiments import checkpoint, scenario_io
+from extrudem import presets, results
 from extrudem.experiments import extrusion
 
 args = scenario_io.arguments("extrude.py", dict(mix="M1", nozzle=20, preset="test", seed=1, out="results/extrude", vtk=0,

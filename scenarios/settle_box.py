@@ -12,7 +12,8 @@ import numpy as np
 from yade import O, geom, pack, utils
 import yade
 
-from extrudem import hcss, results, scene
+from extrudem.model import hcss, scene
+from extrudem import results
 from extrudem.validate import require
 
 parser = argparse.ArgumentParser(prog="settle_box.py")

@@ -10,14 +10,15 @@
 # --scale F: the coarse-graining factor instead of the preset's (1: real sizes, up to 6; a resolution study), the
 # preset's other settings kept; --checkpoint-every S: save the run every S simulated seconds into OUT, and a rerun
 # resumes from the last save (-1: the preset's, 0.5 s at `paper`, none at `test` and `quick`; 0: none;
-# extrudem.checkpoint).
+# extrudem.experiments.checkpoint).
 # Writes OUT/slump.json (slump, slump flow [m], mass, porosity, run data) and
 # OUT/contact_forces.csv (height [m], normal force [N] of every contact before the lift).
 import sys
 
 from yade import O
 
-from extrudem import checkpoint, results, scenario_io
+from extrudem.experiments import checkpoint, scenario_io
+from extrudem import results
 from extrudem.experiments import slump
 
 args = scenario_io.arguments("slump.py", dict(mix="M1", preset="test", seed=1, out="results/slump", vtk=0,

@@ -10,7 +10,8 @@ import sys
 
 from yade import O
 
-from extrudem import results, scenario_io
+from extrudem import results
+from extrudem.experiments import scenario_io
 from extrudem.experiments import vane
 
 args = scenario_io.arguments("vane.py", dict(mix="M1", preset="test", seed=1, out="results/vane", vtk=0), sys.argv[1:])

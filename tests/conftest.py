@@ -33,7 +33,7 @@ def O():
 def m3_dataset(tmp_path):
     """A dataset of the paper's M3 with one extrusion force (35 mm outlet, at 1 s): a `test`-preset campaign of
     one calibration and one extrusion, for the tests of how campaigns run (not of what they find)."""
-    from extrudem import data
+    from extrudem.evidence import data
     folder = tmp_path / "m3-data"
     folder.mkdir()
     lines = (data.BUNDLED / "observations.csv").read_text().splitlines(keepends=True)

@@ -19,8 +19,8 @@ import json
 import pytest
 from scipy import stats
 
-from extrudem import calibrate_intervals as ci, coverage, diagnose
-from extrudem.effects import Candidate
+from extrudem.diagnosis import calibrate_intervals as ci, coverage, diagnose
+from extrudem.model.effects import Candidate
 from extrudem.validate import ParameterError
 from test_diagnose_simulator import simulator, write_dataset
 

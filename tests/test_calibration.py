@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from extrudem import calibration
+from extrudem.experiments import calibration
 
 
 def test_eq5_at_the_base_and_the_top_by_hand():
@@ -42,7 +42,7 @@ def test_band_peaks_take_the_mean_of_the_largest_forces_per_10_mm():
 
 
 def test_calibrate_runs_the_four_steps_with_a_simulation_callback():
-    from extrudem import mix
+    from extrudem.model import mix
     m = mix.get_mix("M1")
     rng = np.random.default_rng(0)
     h = rng.uniform(0, 0.3, 5000)
@@ -108,8 +108,9 @@ def test_calibrated_force_is_stable_across_packing_seeds_and_the_slump_meets_tab
     # Table 2's slump flow, 230 mm, is narrower than a yield-stress fluid's spread on a frictionless plate even
     # at the static yield stress (261 mm, whose slump would be 39 mm, not 140): the real plate held the base,
     # the paper's walls (friction 0.05) do not. The model's spread must lie between the continuum's at the
-    # static and at the dynamic yield stress (Schowalter & Christensen; extrudem.continuum)
-    from extrudem import continuum, mix
+    # static and at the dynamic yield stress (Schowalter & Christensen; extrudem.evidence.continuum)
+    from extrudem.evidence import continuum
+    from extrudem.model import mix
     m = mix.get_mix("M1")
     narrowest = continuum.slump(m.rheology.static_yield_stress, m.density)[1]
     widest = continuum.slump(m.rheology.dynamic_yield_stress, m.density)[1]
@@ -151,7 +152,8 @@ def test_a_campaign_gives_each_test_the_factor_of_its_own_particle_size(tmp_path
     its preset's."""
     import json
 
-    from extrudem import data, study
+    from extrudem.evidence import data
+    from extrudem.runs import study
     observations = data.load_dataset(data.BUNDLED)[0]
     model = study.Model("quick")
     for recorded in ({"scale": 3.0}, {}):

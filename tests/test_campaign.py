@@ -4,7 +4,8 @@ import os
 import time
 from pathlib import Path
 
-from extrudem import campaign, runtime
+from extrudem.runs import campaign
+from extrudem import runtime
 
 PY = "/usr/bin/python3"
 WRITE = ("import os, sys, time, pathlib; from extrudem import results; time.sleep(float(sys.argv[2]));"
@@ -81,7 +82,7 @@ def test_the_code_version_follows_the_sources_and_nothing_else(tmp_path, monkeyp
 
 
 def test_an_unfinished_run_of_other_code_keeps_its_checkpoint(tmp_path):
-    """A killed run resumed after an edit or a pull goes on from its checkpoint (extrudem.checkpoint records that
+    """A killed run resumed after an edit or a pull goes on from its checkpoint (extrudem.experiments.checkpoint records that
     the result went through both codes); only other arguments clear it."""
     j = job(tmp_path, "killed", 0.0)
     assert campaign.run([j], env=dict(os.environ), progress=None)[0].status == "done"
@@ -106,7 +107,7 @@ def test_a_crashing_job_is_reported_and_leaves_no_result(tmp_path):
 COUNTED = ("import os, sys, time, pathlib; from extrudem import results; out = pathlib.Path(sys.argv[1]);"
            " open(out.parent / 'starts.log', 'a').write(out.name + ' ' + str(os.getpid()) + '\\n');"
            " time.sleep(float(sys.argv[2])); results.write_json(out / 'r.json', {'pid': os.getpid()})")
-CAMPAIGN = ("import sys, os; sys.path.insert(0, {py!r}); from extrudem import campaign;"
+CAMPAIGN = ("import sys, os; sys.path.insert(0, {py!r}); from extrudem.runs import campaign;"
             " jobs = [campaign.Job(n, '', [], os.path.join({root!r}, n), 'r.json',"
             " argv=[{exe!r}, '-c', {code!r}, os.path.join({root!r}, n), s]) for n, s in {jobs!r}];"
             " campaign.run(jobs, workers=1, env=dict(os.environ), progress=print)")
@@ -190,7 +191,8 @@ def test_datasets_of_the_same_model_inputs_share_their_runs_whatever_their_folde
     # while the dataset's path still counted is the same job too. Without the digest the path tells the runs apart.
     import dataclasses
 
-    from extrudem import data, study
+    from extrudem.evidence import data
+    from extrudem.runs import study
     observations = data.load_dataset(data.BUNDLED)[0]
     model = study.Model("test", inputs="0123abcd")
 

@@ -1,5 +1,5 @@
 """A long run killed mid-way resumes from its last checkpoint on the rerun, and ends where a run that went
-through ends, to the bit (extrudem.checkpoint): both went through the same saves and loads. At `test` a run
+through ends, to the bit (extrudem.experiments.checkpoint): both went through the same saves and loads. At `test` a run
 takes seconds, so the checkpoints are asked for (--checkpoint-every) every 0.3 simulated seconds: the packing,
 the slump's lift and flow, the extrusion's stroke each hold several. The run is killed twice: while packing and
 while testing."""
@@ -11,7 +11,8 @@ from types import SimpleNamespace
 
 import pytest
 
-from extrudem import checkpoint, runtime
+from extrudem.experiments import checkpoint
+from extrudem import runtime
 
 SCENARIOS = {"slump": ("slump.py", "slump.json", ["--mix", "M3"]),
              "extrusion": ("extrude.py", "extrusion.json", ["--mix", "M3", "--nozzle", "35"])}

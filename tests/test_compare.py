@@ -3,7 +3,7 @@ import math
 
 import pytest
 
-from extrudem import compare, data
+from extrudem.evidence import compare, data
 
 
 def obs(experiment, value, unit, mix="M1", nozzle="", uncertainty="", bound=""):
@@ -46,8 +46,8 @@ def test_missing_predictions_are_left_out_of_the_summary(tmp_path):
 
 
 def test_a_slump_at_a_time_is_read_from_the_run_history():
-    from extrudem import study
-    from extrudem.data import Observation
+    from extrudem.runs import study
+    from extrudem.evidence.data import Observation
     run = {"slump_m": 0.15, "slump_flow_m": 0.30,
            "history": {"time_s": [0.0, 0.5, 1.0], "slump_m": [0.0, 0.04, 0.06], "slump_flow_m": [0.2, 0.21, 0.22]}}
     predict = study.predictor(study.Results({"slump": {("M3",): run}}, {}))
@@ -61,12 +61,12 @@ def test_a_slump_at_a_time_is_read_from_the_run_history():
 
 
 def test_a_spread_inside_the_cone_is_read_as_the_cones_base_as_the_measurement_is():
-    """An instrument reads a slump flow no narrower than the cone's 200 mm base (extrudem.synth's data, a tape on
+    """An instrument reads a slump flow no narrower than the cone's 200 mm base (extrudem.diagnosis.synth's data, a tape on
     the base plate): the model's particles still inside the cone, spanning 180 mm, are read the same way, so data
     and model differ by the specimen, not by the reading. A value inside the range is its own reading, and
-    extrudem.synth asks for the model's own value (it adds its noise before its instrument reads it)."""
-    from extrudem import study
-    from extrudem.data import Observation
+    extrudem.diagnosis.synth asks for the model's own value (it adds its noise before its instrument reads it)."""
+    from extrudem.runs import study
+    from extrudem.evidence.data import Observation
     run = {"slump_m": 0.15, "slump_flow_m": 0.30,
            "history": {"time_s": [0.0, 0.5, 1.0], "slump_m": [0.0, 0.04, 0.06], "slump_flow_m": [0.18, 0.19, 0.22]}}
     results = study.Results({"slump": {("M3",): run}}, {})

@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from extrudem import lawtester as kin
+from extrudem.model import lawtester as kin
 import reference_law as ref
 
 X = (1.0, 0.0, 0.0)
@@ -206,7 +206,7 @@ def test_calibrated_compression_leaves_the_bridge_at_the_pastes_tensile_yield(O,
     at most sqrt(3) tau_0 pi R^2, the paste's von Mises tensile yield on the contact (hcss step 4)."""
     import yade
 
-    from extrudem import hcss, mix
+    from extrudem.model import hcss, mix
     rheology = mix.get_mix("M1").rheology
     core, shell = 2e-3, 1.5e-3
     von_mises = math.sqrt(3) * rheology.dynamic_yield_stress * math.pi * core ** 2

@@ -3,7 +3,7 @@ import math
 
 import pytest
 
-from extrudem import continuum
+from extrudem.evidence import continuum
 
 
 @pytest.mark.parametrize("tau", [50.0, 200.0, 600.0])

@@ -10,7 +10,8 @@ import time
 
 import pytest
 
-from extrudem import campaign, runtime
+from extrudem.runs import campaign
+from extrudem import runtime
 
 PY = "/usr/bin/python3"
 

@@ -1,7 +1,7 @@
 """The bundled measurements are the paper's; malformed datasets are rejected with row and column named."""
 import pytest
 
-from extrudem import data
+from extrudem.evidence import data
 
 # Table 2 of Sun et al., typed from the paper's text: static, dynamic yield stress [Pa],
 # plastic viscosity [Pa s], slump [mm], slump flow [mm].
@@ -158,7 +158,7 @@ def test_a_constructed_dataset_reads_back_in_si(tmp_path):
     """A closed-form world's values go in SI, are written in each observable's usual unit (mm, N, g) and read back
     in SI: the unit mix-up that voided session 25's calibration bench (heights answered in mm against data read in m)
     cannot recur where the helper is used."""
-    from extrudem import synth
+    from extrudem.diagnosis import synth
     keys = [("slump", "M3", "", "0.5"), ("slump_flow", "M3", "", ""), ("extrusion_force", "M2", "30", "1.2"),
             ("extruded_mass", "M2", "30", "1.2")]
     values = [0.152, 0.3805, 41.5, 0.0803]

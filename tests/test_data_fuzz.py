@@ -11,7 +11,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from extrudem import cli, data, experiments, observables
+from extrudem import cli, experiments
+from extrudem.evidence import data, observables
 
 FILES = ("observations.csv", "mixes.csv")
 ORIGINAL = {name: (data.BUNDLED / name).read_text() for name in FILES}
@@ -153,7 +154,7 @@ def test_every_generated_dataset_loads_valid_or_is_named(tmp_path_factory):
 @pytest.fixture
 def no_campaign(monkeypatch):
     """``extrudem compare`` in this process, with a campaign that fails the test if it is ever started."""
-    from extrudem import campaign
+    from extrudem.runs import campaign
     started = []
     monkeypatch.setattr(campaign, "run", lambda *a, **k: started.append(a) or pytest.fail("a campaign started"))
     return started

@@ -15,8 +15,9 @@ import shlex
 import numpy as np
 import pytest
 
-from extrudem import diagnose, ledger, synth
-from extrudem.effects import Candidate
+from extrudem.diagnosis import diagnose, synth
+from extrudem.evidence import ledger
+from extrudem.model.effects import Candidate
 
 CATALOGUE = {"alpha": Candidate("alpha", "HcssAlpha", "k", 1.0, 0.0, 10.0),
              "beta": Candidate("beta", "HcssBeta", "k", 1.0, 0.0, 10.0)}
@@ -115,7 +116,7 @@ def test_a_strength_beyond_the_default_bracket_is_inside_its_95_interval(tmp_pat
 
 def test_the_probes_span_each_physical_range_in_asinh_steps():
     """Strengths evenly spaced in asinh(x / default) over [low, high], 0 (the base) left out, either sign."""
-    from extrudem.effects import Candidate as C
+    from extrudem.model.effects import Candidate as C
     assert diagnose.probe_strengths(C("w", "W", "s", 250.0, 0.0, 1e4), 4) == (332.0, 1100.0, 3340.0, 1e4)
     hb = diagnose.probe_strengths(C("h", "H", "n", 0.6, -0.7, 1.0), 4)
     assert hb[0] == -0.7 and hb[-1] == 1.0 and sum(x < 0 for x in hb) >= 1 and 0.0 not in hb
@@ -143,13 +144,14 @@ def test_the_command_that_adopts_the_claim_parses_and_carries_its_strength(diagn
 
 
 def test_an_interval_calibration_of_the_data_design_widens_the_intervals_and_another_is_not_applied(diagnosed, tmp_path):
-    """diagnose applies an interval calibration (extrudem.coverage) made on the data's design and preset: the same
+    """diagnose applies an interval calibration (extrudem.diagnosis.coverage) made on the data's design and preset: the same
     fit, its 68 % interval wider on both sides; one made at another preset is not applied and the summary says why;
     a file that is not a calibration stops before any run, naming the file."""
-    from extrudem import coverage, diagnosis, pipeline
+    from extrudem.diagnosis import coverage, statistics
+    from extrudem.runs import pipeline
     from extrudem.validate import ParameterError
     (plain, _), _, root = diagnosed
-    keys = [diagnose.design_key(o) for o in diagnosis.usable(pipeline.load(root / "hidden")[0])]
+    keys = [diagnose.design_key(o) for o in statistics.usable(pipeline.load(root / "hidden")[0])]
     runs, calls = [], []
     for preset, name in (("test", "same"), ("quick", "other")):
         path = tmp_path / f"{name}.json"

@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from extrudem import diagnosis, ensemble
-from extrudem.data import Observation
+from extrudem.diagnosis import statistics, ensemble
+from extrudem.evidence.data import Observation
 
 MIXES = {"M1": 3.3, "M2": 2.9, "M3": 2.5}
 
@@ -45,8 +45,8 @@ def effects(obs, baseline):
 def likelihood(obs, base, sigma):
     """The data against a base ensemble with no packing scatter to speak of: χ² of weighted least squares."""
     Y = np.asarray(base, float) * (1 + 1e-7 * np.random.default_rng(0).standard_normal((20, len(base))))
-    scatter = ensemble.estimate_scatter(Y, [diagnosis.group(o) for o in obs])
-    return ensemble.Likelihood(diagnosis.Measured(obs), sigma, base, scatter)
+    scatter = ensemble.estimate_scatter(Y, [statistics.group(o) for o in obs])
+    return ensemble.Likelihood(statistics.Measured(obs), sigma, base, scatter)
 
 
 def response(name, strengths, deltas):
@@ -83,7 +83,7 @@ def test_a_response_interpolates_through_zero_on_either_side_and_its_uncertainty
 @pytest.mark.parametrize("hidden,value", [("a-bulk", 0.6), ("b-early", 1.3), ("c-walls", 0.8), ("d-mix", 1.1)])
 def test_a_hidden_effect_is_ranked_first_and_its_strength_found(hidden, value):
     obs, base, sigma, sigs = problem({hidden: value}, 7, [1.0, 2.0])
-    r = diagnosis.rank(likelihood(obs, base, sigma), sigs)
+    r = statistics.rank(likelihood(obs, base, sigma), sigs)
     assert r.claimed == (hidden,), r.verdict
     assert r.strengths[0] == pytest.approx(value, rel=0.25)
     assert r.singles[0].reduced_chi2 < 2.0
@@ -94,14 +94,14 @@ def test_no_effect_is_claimed_in_noise_alone_beyond_the_stated_rate():
     trials = 200
     for seed in range(trials):
         obs, base, sigma, sigs = problem({}, seed, [1.0, 2.0])
-        claims += bool(diagnosis.rank(likelihood(obs, base, sigma), sigs).claimed)
+        claims += bool(statistics.rank(likelihood(obs, base, sigma), sigs).claimed)
     # the family-wise rate is ALPHA = 1 %; 200 trials: more than 3 % would mean the guard is broken
     assert claims / trials <= 0.03
 
 
 def test_two_hidden_effects_are_both_claimed():
     obs, base, sigma, sigs = problem({"a-bulk": 0.5, "d-mix": 1.5}, 3, [1.0, 2.0])
-    r = diagnosis.rank(likelihood(obs, base, sigma), sigs)
+    r = statistics.rank(likelihood(obs, base, sigma), sigs)
     assert set(r.claimed) == {"a-bulk", "d-mix"}, r.verdict
 
 
@@ -109,7 +109,7 @@ def test_a_claimed_pair_names_the_best_single_effect_first():
     # d-mix strong, a-bulk weaker: d-mix alone is the best single fit, a-bulk the addition, so d-mix comes first
     # although the catalogue lists a-bulk first (the claim's first effect is what a user adds first)
     obs, base, sigma, sigs = problem({"a-bulk": 0.4, "d-mix": 2.0}, 3, [1.0, 2.0])
-    r = diagnosis.rank(likelihood(obs, base, sigma), sigs)
+    r = statistics.rank(likelihood(obs, base, sigma), sigs)
     assert len(r.claimed) == 2 and r.claimed[0] == r.singles[0].effects[0] == "d-mix", r.verdict
     assert dict(zip(r.claimed, r.strengths)) == dict(zip(r.pairs[0].effects, r.pairs[0].strengths))
     assert r.verdict.startswith("Two effects together explain the residuals: d-mix at")
@@ -117,7 +117,7 @@ def test_a_claimed_pair_names_the_best_single_effect_first():
 
 def test_a_second_effect_too_weak_to_separate_is_named_as_such():
     obs, base, sigma, sigs = problem({"a-bulk": 0.8, "d-mix": 0.05}, 3, [1.0, 2.0])
-    r = diagnosis.rank(likelihood(obs, base, sigma), sigs)
+    r = statistics.rank(likelihood(obs, base, sigma), sigs)
     assert r.claimed == ("a-bulk",), r.verdict
     assert r.unseparated in {"b-early", "c-walls", "d-mix"}
     assert f"A second effect cannot be separated on these data: the best addition, {r.unseparated}" in r.verdict
@@ -126,7 +126,7 @@ def test_a_second_effect_too_weak_to_separate_is_named_as_such():
 def test_candidates_with_the_same_signature_are_reported_as_indistinguishable():
     obs, base, sigma, sigs = problem({"b-early": 1.0}, 5, [1.0, 2.0])
     twin = response("b-twin", sigs[1].strengths, sigs[1].deltas * 1.0000001)
-    r = diagnosis.rank(likelihood(obs, base, sigma), sigs + [twin])
+    r = statistics.rank(likelihood(obs, base, sigma), sigs + [twin])
     assert set(r.claimed) <= {"b-early", "b-twin"} and len(r.claimed) == 1
     assert set(r.indistinct) | set(r.claimed) == {"b-early", "b-twin"}
     assert "cannot be told apart" in r.verdict
@@ -137,7 +137,7 @@ def test_residual_structure_in_plain_words():
     t = np.array([0.0 if math.isnan(o.time) else o.time for o in obs])
     is_force = np.array([o.experiment == "extrusion_force" for o in obs])
     z = np.where(is_force, 4.0 * (t - 0.75), 0.0) + np.where(is_force, 0.0, [0.1, -0.2, 0.1] + [0] * 8)
-    found = {(f.experiment, f.covariate): f for f in diagnosis.structure(obs, z, MIXES)}
+    found = {(f.experiment, f.covariate): f for f in statistics.structure(obs, z, MIXES)}
     trend = found[("extrusion_force", "time")]
     assert trend.slope == pytest.approx(4.0)
     sxx = 2 * (0.45 ** 2 + 0.15 ** 2) * 2  # times 0.3..1.2 about their mean 0.75, two nozzles
@@ -151,7 +151,7 @@ def test_seed_scatter_of_a_known_relative_spread():
     obs = design()
     a = np.full(len(obs), 100.0)
     spread = np.where([o.experiment == "slump" for o in obs], 10.0, 0.0)
-    s = diagnosis.seed_scatter(obs, [a - spread, a, a + spread])  # sample std 10 about a mean of 100
+    s = statistics.seed_scatter(obs, [a - spread, a, a + spread])  # sample std 10 about a mean of 100
     assert s["extrusion M1 D20"] == 0.0 and s["extrusion M3 D30"] == 0.0
     assert s["slump M2"] == pytest.approx(0.1, rel=1e-12)
 
@@ -163,7 +163,7 @@ def test_the_strength_interval_is_the_analytic_one_for_a_linear_signature():
     sigma = np.full(len(obs), 0.5)
     rng = np.random.default_rng(11)
     data = base + 1.3 * g + sigma * rng.standard_normal(len(obs))
-    fit = diagnosis.fit_one(likelihood(with_values(obs, data, sigma), base, sigma), response("lin", [1.0, 3.0], [g, 3 * g]))
+    fit = statistics.fit_one(likelihood(with_values(obs, data, sigma), base, sigma), response("lin", [1.0, 3.0], [g, 3 * g]))
     s_hat = float(np.sum(g * (data - base) / sigma ** 2) / np.sum((g / sigma) ** 2))  # weighted least squares
     half = 1.0 / math.sqrt(float(np.sum((g / sigma) ** 2)))
     assert fit.strengths[0] == pytest.approx(s_hat, rel=1e-5)
@@ -176,7 +176,7 @@ def test_a_strength_the_data_do_not_bound_is_said_to_be_unbounded():
     obs, base, sigma, _ = problem({}, 4, [1.0, 2.0])
     step = 0.3 * base                      # the response saturates: full at 0.5 and above
     sig = response("step", [0.5, 1.0, 2.0], [step, step, step])
-    r = diagnosis.rank(likelihood(with_values(obs, base + step, sigma), base, sigma), [sig])
+    r = statistics.rank(likelihood(with_values(obs, base + step, sigma), base, sigma), [sig])
     assert r.claimed == ("step",)
     lo, hi = r.singles[0].interval
     # below 0.5, χ²(s) = (1 - s/0.5)² Σ(step/σ)²: it reaches 1 at 0.5 (1 - 1/√Σ(step/σ)²)
@@ -318,7 +318,7 @@ def test_a_reading_of_none_that_every_packing_and_the_data_give_adds_a_constant_
     sigma = 0.03 * data
 
     def lik(Y, groups, data, sigma):
-        return ensemble.Likelihood(diagnosis.Measured([Observation("slump", "M1", math.nan, math.nan, v, s, "", "", "")
+        return ensemble.Likelihood(statistics.Measured([Observation("slump", "M1", math.nan, math.nan, v, s, "", "", "")
                                                        for v, s in zip(data, sigma)]), sigma, Y.mean(axis=0),
                                    ensemble.estimate_scatter(Y, groups), deviations=Y - Y.mean(axis=0))
     a, b = lik(Y, groups, data, sigma), lik(zero, ["A"] + groups, np.insert(data, 2, 0.0), np.insert(sigma, 2, 0.0))
@@ -357,7 +357,7 @@ def test_the_inflation_along_a_direction_is_what_the_packings_show_beyond_the_co
     assert missed.direction_inflation(delta)[0] > 1.5
     # Welch-Satterthwaite: the packings' part known to P - 1 = 3999, the measurement's exactly: at least 3999
     assert missed.direction_inflation(delta)[1] >= 3999
-    f = diagnosis.Fit(("x",), (1.0,), 0.0, 7, 12.0, inflation=2.0, reference_dof=7.0)
+    f = statistics.Fit(("x",), (1.0,), 0.0, 7, 12.0, inflation=2.0, reference_dof=7.0)
     assert f.p_value() == pytest.approx(stats.f.sf(6.0, 1, 7))  # the drop over the inflation, against F(1, 7)
 
 
@@ -422,7 +422,7 @@ def _coverage(packing, first_seed, n=6, x_true=1.5, probes=(1.0, 2.0, 3.0), draw
         lik = ensemble.Likelihood(_Values(data), 0.01 * np.abs(data), Y.mean(axis=0), scatter, deviations=Y - Y.mean(axis=0))
         r = ensemble.Response.from_runs("e", {s: Y[s] for s in range(3)},
                                         {x: {s: ensemble_runs[s](x) for s in range(3)} for x in probes}, ["A"] * n)
-        f = diagnosis.fit_one(lik, r)
+        f = statistics.fit_one(lik, r)
         in68 += f.interval[0] <= x_true <= f.interval[1]
         in95 += f.interval95[0] <= x_true <= f.interval95[1]
     return in68, in95
@@ -469,7 +469,7 @@ def test_the_intervals_count_a_packing_that_scales_the_whole_signature():
 def test_the_conformal_factor_is_the_order_statistic_the_coverage_asks_for():
     """Split conformal: with n scores, the ⌈(n + 1) c⌉-th smallest (Angelopoulos & Bates 2023, Thm. D.1); never below
     1 (the likelihood's own interval is the narrowest stated); ∞ when n is too small for c."""
-    from extrudem import coverage
+    from extrudem.diagnosis import coverage
     scores = np.arange(1.0, 100.0) / 10        # 0.1 ... 9.9, n = 99
     assert coverage.conformal_factor(scores, 0.6827) == pytest.approx(6.9)   # ⌈100 × 0.6827⌉ = 69
     assert coverage.conformal_factor(scores, 0.95) == pytest.approx(9.5)     # ⌈95⌉ = 95
@@ -486,7 +486,7 @@ def _linear_problem(seed, noise_factor=1.0, truth=1.3):
     g = np.linspace(1.0, 3.0, len(obs))
     sigma = np.full(len(obs), 0.5)
     data = base + truth * g + noise_factor * sigma * np.random.default_rng(seed).standard_normal(len(obs))
-    lik = ensemble.Likelihood(diagnosis.Measured(with_values(obs, data, sigma)), sigma, base,
+    lik = ensemble.Likelihood(statistics.Measured(with_values(obs, data, sigma)), sigma, base,
                               likelihood(obs, base, sigma).scatter, marginalise=False)
     return lik, response("lin", [1.0, 3.0], [g, 3 * g]), g, sigma, data, base
 
@@ -495,18 +495,18 @@ def test_the_score_is_the_least_factor_whose_interval_holds_the_truth():
     """For a linear signature the deviance is quadratic, D(s) − D_min = ((s − ŝ)/h)² with h = 1/√Σ(g/σ)² (weighted
     least squares): the score is that at the truth over 1 (68 %) and over 3.841 (95 %), and the calibrated fit's
     interval holds the truth just above that factor and not just below it."""
-    from extrudem import coverage
+    from extrudem.diagnosis import coverage
     lik, sig, g, sigma, data, base = _linear_problem(11, truth=1.3)
     s_hat = float(np.sum(g * (data - base) / sigma ** 2) / np.sum((g / sigma) ** 2))
     h = 1.0 / math.sqrt(float(np.sum((g / sigma) ** 2)))
     truth = s_hat + 1.7 * h
-    s68, s95 = diagnosis.coverage_scores(lik, sig, truth)
+    s68, s95 = statistics.coverage_scores(lik, sig, truth)
     assert s68 == pytest.approx(1.7 ** 2, rel=1e-4)
     assert s95 == pytest.approx(1.7 ** 2 / stats.chi2.ppf(0.95, 1), rel=1e-4)
     for q, inside in ((s68 * 1.001, True), (s68 * 0.999, False)):
-        f = diagnosis.fit_one(lik, sig, calibration=coverage.IntervalCalibration(q68=q, q95=1.0))
+        f = statistics.fit_one(lik, sig, calibration=coverage.IntervalCalibration(q68=q, q95=1.0))
         assert (f.interval[0] <= truth <= f.interval[1]) == inside, (q, f.interval, truth)
-    assert diagnosis.coverage_scores(lik, sig, 3.5) == (math.inf, math.inf)   # beyond the probed span [0, 3]
+    assert statistics.coverage_scores(lik, sig, 3.5) == (math.inf, math.inf)   # beyond the probed span [0, 3]
 
 
 @functools.lru_cache(maxsize=1)
@@ -515,14 +515,14 @@ def _understated_world():
     the uncalibrated 68 % interval holds the truth with probability P(|Z| < 1/1.6) = 0.47 and the 95 % one 0.78.
     Calibrated on 200 datasets (seeds 2000-2199), judged on 200 others (seeds 3000-3199). Returns (the calibration,
     the uncalibrated and the calibrated counts inside the 68 and 95 % intervals)."""
-    from extrudem import coverage
-    scores = np.array([diagnosis.coverage_scores(*_linear_problem(s, 1.6)[:2], 1.3) for s in range(2000, 2200)])
+    from extrudem.diagnosis import coverage
+    scores = np.array([statistics.coverage_scores(*_linear_problem(s, 1.6)[:2], 1.3) for s in range(2000, 2200)])
     cal = coverage.IntervalCalibration.from_scores(scores[:, 0], scores[:, 1], "test", [])
     plain = calibrated = np.zeros(2)
     for s in range(3000, 3200):
         lik, sig = _linear_problem(s, 1.6)[:2]
         for k, c in enumerate((None, cal)):
-            f = diagnosis.fit_one(lik, sig, calibration=c)
+            f = statistics.fit_one(lik, sig, calibration=c)
             held = np.array([f.interval[0] <= 1.3 <= f.interval[1], f.interval95[0] <= 1.3 <= f.interval95[1]])
             if k:
                 calibrated = calibrated + held
@@ -551,7 +551,7 @@ def test_the_calibrated_factors_are_the_noise_misstatement_squared():
 def test_the_calibrated_factors_lie_in_their_order_statistics_range():
     """Written after the test above failed (session 31): each factor is 1.6² × an order statistic of χ²(1) over its
     level's quantile, the ⌈201 c⌉-th of 200 draws, whose probability F lies in Beta(k, n − k + 1)'s 99 % range."""
-    from extrudem import coverage
+    from extrudem.diagnosis import coverage
     cal, _, _ = _understated_world()
     for q, c in ((cal.q68, coverage.LEVELS[0]), (cal.q95, coverage.LEVELS[1])):
         k = math.ceil(201 * c)
@@ -560,10 +560,10 @@ def test_the_calibrated_factors_lie_in_their_order_statistics_range():
 
 
 def test_an_interval_calibration_applies_only_to_its_design_and_preset_and_a_bad_file_is_named(tmp_path):
-    from extrudem import coverage
+    from extrudem.diagnosis import coverage
     from extrudem.validate import ParameterError
     obs = design()
-    from extrudem.diagnose import design_key
+    from extrudem.diagnosis.diagnose import design_key
     keys = [design_key(o) for o in obs]
     settings = {"refine": 0, "packings": 8, "probe_seeds": [1, 2, 3]}
     s68, s95 = [0.5, 2.0, 3.0] * 10, [0.2, 0.5, 0.9] * 9 + [0.2, 0.5, math.inf]

@@ -22,7 +22,7 @@ import pytest
 import yade
 from yade import O as omega
 
-from extrudem import effects, lawtester as kin
+from extrudem.model import effects, lawtester as kin
 from test_incompressibility import P0, cap, extra_normal_force, law
 
 MINUS_X = (-1.0, 0.0, 0.0)
@@ -55,7 +55,7 @@ def squeezed_small(factor, yield_stress=338.8, residual=0.1, h0=0.05e-3, h1=0.35
                      plasticViscosity=viscosity)
     driver, ids = kin.pair_scene(m, m, core1=SMALL, core2=BIG)
     driver.leg(MINUS_X, 0.05e-3 + h0)
-    from extrudem import hcss
+    from extrudem.model import hcss
     ra, rc = SMALL + W, BIG + W
     ids["c"] = omega.bodies.append(hcss.particle((-(ra + rc - h0), 0, 0), BIG, omega.bodies[ids["b"]].material,
                                                  fixed=True))
@@ -327,7 +327,7 @@ def lattice_pressures(strain=0.004, n=4):
     m = kin.material()
     omega.reset()
     mat = omega.materials.append(yade.HcssMat(**m))
-    from extrudem import hcss
+    from extrudem.model import hcss
     rs, rb = SMALL + W, BIG + W
     spacing = rs + rb - 0.05e-3
     ids = {}

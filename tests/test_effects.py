@@ -4,7 +4,7 @@ import pytest
 import yade
 from yade import O as omega
 
-from extrudem import lawtester as kin
+from extrudem.model import lawtester as kin
 import reference_law as ref
 
 MINUS_X = (-1.0, 0.0, 0.0)

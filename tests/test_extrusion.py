@@ -45,7 +45,7 @@ def test_narrowest_outlet_clogs_and_the_widest_does_not(runs):
 def test_a_run_that_ends_in_the_compaction_gives_no_clogging_verdict(runs):
     """The verdict follows the run's state, and a state of `compacting` is not read as either answer: its observation
     is not predicted, with the numbers that say why."""
-    from extrudem.data import Observation
+    from extrudem.evidence.data import Observation
     from extrudem.experiments.extrusion import EXPERIMENT
     for result, _, _ in runs.values():
         assert result["state"] in ("flowing", "jammed", "compacting")
@@ -97,7 +97,7 @@ def test_an_observation_after_the_run_s_end_is_not_predicted():
     Inside the run the load cell's samples are interpolated."""
     import math
 
-    from extrudem.data import Observation
+    from extrudem.evidence.data import Observation
     from extrudem.experiments.extrusion import EXPERIMENT
     run = {"time_s": [0.1, 1.0, 2.0], "piston_force_N": [1.0, 50.0, 150.0], "extruded_mass_kg": [0.0, 0.01, 0.03]}
     late = Observation("extrusion_force", "M1", 0.015, 15.0, 175.2, math.nan, "", "", "")

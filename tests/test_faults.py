@@ -8,7 +8,9 @@ import signal
 import subprocess
 import time
 
-from extrudem import campaign, runtime, scene
+from extrudem.runs import campaign
+from extrudem import runtime
+from extrudem.model import scene
 
 SCRIPT = runtime.ROOT / "tests" / "scripts" / "diverge.py"
 

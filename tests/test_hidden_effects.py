@@ -16,7 +16,7 @@ data ask for, at most eight (default: ten), three probes per effect across its p
 (default: four on three), no refinement round (default: two; since session 17, for the suite's time: refinement made
 about 45 of the module's 190 runs, and it is tested on the fake model of tests/test_diagnose_simulator.py), and
 uncalibrated intervals (the bundled interval calibration was measured with three probe packings and four probes:
-its coverage at these settings is not; extrudem.coverage is tested in tests/test_diagnosis.py). The
+its coverage at these settings is not; extrudem.diagnosis.coverage is tested in tests/test_diagnosis.py). The
 full defaults on eight hidden cases and five null sets: ``bench/hidden_campaign.py`` (docs/diagnosis.md).
 
 Success, as issue 14 states it: the hidden effect ranked first and claimed, its strength inside the fit's 95 %
@@ -28,7 +28,9 @@ from pathlib import Path
 
 import pytest
 
-from extrudem import diagnose, effects, ledger, report, synth
+from extrudem.diagnosis import diagnose, synth
+from extrudem.model import effects
+from extrudem.evidence import ledger, report
 
 HIDDEN = {"wall-slip": (1500.0, 0.03, 101), "herschel-bulkley": (-0.4, 0.03, 102), "thixotropy": (5.0, 0.03, 103)}
 NULLS = {"null-201": (0.02, 201), "null-202": (0.03, 202), "null-203": (0.04, 203)}
@@ -72,7 +74,7 @@ def test_the_dataset_does_not_reveal_the_hidden_effect(campaign):
 # other specimens; measured on the suite's own runs of a fresh clone of 3218c04, whose report step the fix of
 # 4d5217a then let finish): wall slip 1500 -> 1990 (95 % 1310-4190; chi2 269.2 -> 24.3) and thixotropy 5 -> 5.13
 # (95 % 4.47-5.82; chi2 621.2 -> 8.9) pass; Herschel-Bulkley fails as below.
-# Session 16 (the scatter per quantity and the test along the fit's direction, extrudem.ensemble / diagnosis; the
+# Session 16 (the scatter per quantity and the test along the fit's direction, extrudem.diagnosis.ensemble / diagnosis; the
 # suite's runs of session 15 re-diagnosed, refinement runs added where the new fits asked): wall slip 1500 -> 3520
 # (95 % 1370-5839; chi2 353.0 -> 20.7) and thixotropy 5 -> 5.36 (95 % 4.55-6.25; chi2 940.1 -> 6.8) pass;
 # Herschel-Bulkley fails as below; the three null sets get no claim (best p 0.12, 0.50, 0.77).

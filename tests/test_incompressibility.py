@@ -12,7 +12,7 @@ import pytest
 import yade
 from yade import O as omega
 
-from extrudem import effects, lawtester as kin
+from extrudem.model import effects, lawtester as kin
 
 P0 = 101325.0
 MINUS_X = (-1.0, 0.0, 0.0)
@@ -89,7 +89,7 @@ def test_a_particle_pressed_from_six_sides_sums_its_contacts(O):
     omega.reset()
     mat = omega.materials.append(yade.HcssMat(**m))
     core, r = 2e-3, 2.5e-3
-    from extrudem import hcss
+    from extrudem.model import hcss
     centre = omega.bodies.append(hcss.particle((0, 0, 0), core, omega.materials[mat], fixed=True))
     directions = [np.array(d, float) for d in [(1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1)]]
     around = [omega.bodies.append(hcss.particle(tuple((2 * r - h0) * d), core, omega.materials[mat], fixed=True))

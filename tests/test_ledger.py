@@ -1,5 +1,5 @@
 """The ledger of model versions: one row per version, replaced not repeated, and its plot."""
-from extrudem import ledger
+from extrudem.evidence import ledger
 
 
 def test_versions_are_recorded_once_in_order_and_plotted(tmp_path):

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy.spatial.distance import pdist
 
-from extrudem import mix, packing
+from extrudem.model import mix, packing
 from extrudem.validate import ParameterError
 
 
@@ -72,7 +72,7 @@ def test_void_fraction_of_known_arrangements():
 
 SPECIMEN = """
 import json, sys
-from extrudem import mix, packing
+from extrudem.model import mix, packing
 c = mix.core_sizes(mix.get_mix("M1"), 2e-4, d_cut_mm=1.18, seed=3)
 cone = packing.Frustum(0.0, 0.3, 0.1, 0.05)
 centres, placed = packing.rsa(packing.extend_upwards(cone, 3), c.outer_radii[:150], seed=2)

@@ -6,7 +6,8 @@ import subprocess
 
 import pytest
 
-from extrudem import runtime, scenario_io
+from extrudem import runtime
+from extrudem.experiments import scenario_io
 
 
 def args(**kw):

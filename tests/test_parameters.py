@@ -6,7 +6,7 @@ import pytest
 import yade
 from yade import utils
 
-from extrudem import hcss
+from extrudem.model import hcss
 from extrudem.validate import ParameterError
 
 

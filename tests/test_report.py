@@ -7,7 +7,10 @@ from pathlib import Path
 
 import pytest
 
-from extrudem import data, mix, pipeline, report, runtime, study
+from extrudem.evidence import data, report
+from extrudem.model import mix
+from extrudem.runs import pipeline, study
+from extrudem import runtime
 
 FIGURES = ["figures/slump.png", "figures/force.png", "figures/width.png", "figures/clogging.png"]
 

@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from extrudem import hcss, mix
+from extrudem.model import hcss, mix
 from extrudem.experiments import slump
 
 

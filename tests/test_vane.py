@@ -11,7 +11,9 @@ import math
 
 import pytest
 
-from extrudem import data, experiments, pipeline, study
+from extrudem.evidence import data
+from extrudem import experiments
+from extrudem.runs import pipeline, study
 from extrudem.experiments import vane
 
 

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from scipy.spatial import cKDTree
 
-from extrudem import walls
+from extrudem.model import walls
 from extrudem.experiments import extrusion
 
 R_WALL = 1.18e-3  # [m], the reading's 2.36 mm spheres
@@ -71,7 +71,7 @@ def test_an_extrusion_through_spheres_keeps_its_particles_inside_the_wall(O):
     """A `test` run through the 15 mm sphere nozzle: every particle stays inside the layer's outer envelope (none
     slips between the wall spheres), the concrete's mass is kept, and the nozzle's contacts are made with spheres."""
     import yade
-    from extrudem import scene
+    from extrudem.model import scene
     handle = extrusion.build(O, "M1", 15, "test", nozzle_spheres=extrusion.NOZZLE_SPHERES_READING)
     spheres = [i for i in handle.nozzle_ids if isinstance(O.bodies[i].shape, yade.Sphere)]
     assert len(spheres) > 300 and all(not O.bodies[i].dynamic for i in spheres)
@@ -101,7 +101,8 @@ def test_an_extrusion_through_spheres_keeps_its_particles_inside_the_wall(O):
 def test_a_campaign_with_a_sphere_nozzle_passes_it_to_its_extrusions_and_keeps_their_runs_apart(tmp_path):
     """The model's nozzle reaches every extrusion job (and no slump), and its runs live in a folder of their own, so a
     campaign never reuses a facet nozzle's result for a sphere nozzle; a facet model's jobs carry no such argument."""
-    from extrudem import data, study
+    from extrudem.evidence import data
+    from extrudem.runs import study
     observations = data.load_dataset(data.BUNDLED)[0]
     plans = {}
     for spheres in (0.0, extrusion.NOZZLE_SPHERES_READING):

@@ -6,7 +6,7 @@ import sys
 from pathlib import Path
 
 from common import ROOT
-from extrudem import synth
+from extrudem.diagnosis import synth
 
 root = Path(sys.argv[1])
 first, last = int(sys.argv[2]), int(sys.argv[3])

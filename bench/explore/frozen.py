@@ -7,7 +7,7 @@ import sys
 import numpy as np
 
 from common import coverage_report, hidden_cases, seeds_argument, signatures
-from extrudem import diagnosis, ensemble
+from extrudem.diagnosis import statistics, ensemble
 
 bench = signatures(sys.argv[1], seeds_argument(sys.argv[2]))
 rows, names, keys = [], [], ("as_is", "no_sig_var", "no_scale")
@@ -16,7 +16,7 @@ for label, name, x, *_, c in hidden_cases(bench):
     variants = (r, ensemble.Response(r.effect, r.strengths, r.deltas, np.zeros_like(r.variances), np.zeros_like(r.scales),
                                      np.inf),
                 ensemble.Response(r.effect, r.strengths, r.deltas, r.variances, np.zeros_like(r.scales), np.inf))
-    fits = {k: diagnosis.fit_one(c.likelihood, v) for k, v in zip(keys, variants)}
+    fits = {k: statistics.fit_one(c.likelihood, v) for k, v in zip(keys, variants)}
     rows.append((x, fits))
     names.append(f"{name} {x:g}")
     print(label, " ".join(f"{k} {f.strengths[0]:.3g} [{f.interval[0]:.3g},{f.interval[1]:.3g}]" for k, f in fits.items()),

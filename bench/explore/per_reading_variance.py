@@ -10,7 +10,7 @@ import sys
 import numpy as np
 
 from common import coverage_report, hidden_cases, seeds_argument, signatures
-from extrudem import diagnosis, ensemble
+from extrudem.diagnosis import statistics, ensemble
 
 bench = signatures(sys.argv[1], seeds_argument(sys.argv[3]), packings=int(sys.argv[2]))
 
@@ -20,7 +20,7 @@ def per_reading(c, name, response):
     base = {s: bench.done.get(c, c.model(s))[c.keep] for s in c.seeds}
     mean = np.abs(np.mean(list(base.values()), axis=0))
     mean = np.where(mean > 0, mean, 1.0)
-    labels = np.array([diagnosis.group(o) for o in c.obs])
+    labels = np.array([statistics.group(o) for o in c.obs])
     variances = []
     for x in response.strengths:
         spec = bench.catalogue[name].spec(name, x)
@@ -40,7 +40,7 @@ def per_reading(c, name, response):
 
 rows = []
 for label, name, x, *_, c in hidden_cases(bench):
-    fits = {key: diagnosis.fit_one(c.likelihood, response) for key, response in
+    fits = {key: statistics.fit_one(c.likelihood, response) for key, response in
             (("pooled", c.responses[name]), ("per_reading", per_reading(c, name, c.responses[name])))}
     rows.append((x, fits))
     print(label, " ".join(f"{k} {f.strengths[0]:.3g} [{f.interval[0]:.3g}, {f.interval[1]:.3g}]" for k, f in fits.items()),

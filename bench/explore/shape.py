@@ -9,7 +9,7 @@ import numpy as np
 from scipy import optimize
 
 from common import signatures
-from extrudem import diagnosis
+from extrudem.diagnosis import statistics
 
 bench = signatures(sys.argv[1], [1, 2, 3])
 label = "wall-slip=100-301"
@@ -20,7 +20,7 @@ done([(c, c.model(s)) for s in P] + [(c, c.model(s, bench.catalogue[n].spec(n, x
                                       for x in bench.catalogue[n].strengths for s in P])
 base = {s: done.get(c, c.model(s))[c.keep] for s in P}
 mean = np.abs(np.mean(list(base.values()), axis=0))
-groups = np.array([diagnosis.group(o) for o in c.obs])
+groups = np.array([statistics.group(o) for o in c.obs])
 sig = c.likelihood.sigma() / mean     # one observation's relative σ: the weights
 for n in sorted(bench.catalogue):
     xs = sorted(bench.catalogue[n].strengths)

@@ -10,7 +10,7 @@ import os
 import sys
 from pathlib import Path
 
-from . import presets, runtime
+from extrudem import presets, runtime
 
 
 def _exec(argv, env):
@@ -43,9 +43,9 @@ def cmd_slump(args):
     import subprocess
     from pathlib import Path
 
-    from .experiments import slump
-    from .results import read_json
-    from .scene import check_comp_factor
+    from extrudem.experiments import slump
+    from extrudem.results import read_json
+    from extrudem.model.scene import check_comp_factor
     if args.comp_factor is not None:
         check_comp_factor(args.comp_factor, "--comp-factor")
     if args.scale is not None:
@@ -68,9 +68,9 @@ def cmd_slump(args):
 
 
 def cmd_extrude(args):
-    from .experiments import extrusion
-    from .scene import check_comp_factor
-    from .calibration import FACTOR_SCALE_EXPONENT, check_scale, factor_at_scale
+    from extrudem.experiments import extrusion
+    from extrudem.model.scene import check_comp_factor
+    from extrudem.experiments.calibration import FACTOR_SCALE_EXPONENT, check_scale, factor_at_scale
     check_comp_factor(args.comp_factor, "--comp-factor")
     check_scale("--calibrated-at", args.calibrated_at)
     # the extrusion's particles are real-size at every preset: a factor from a coarse-grained cone is carried to them
@@ -94,15 +94,16 @@ def cmd_extrude(args):
 def _effects(items):
     """The --effect options as a specification, checked against the plugin's classes (a short YADE subprocess:
     this process does not import yade) before anything runs; returns (spec, catalogue)."""
-    from . import effects
+    from extrudem.model import effects
     text = ",".join(items)
     known = effects.catalogue_via_yade(text)
     return effects.parse(text, known), known
 
 
 def cmd_compare(args):
-    from . import data, pipeline, study
-    from .validate import ParameterError
+    from extrudem.evidence import data
+    from extrudem.runs import pipeline, study
+    from extrudem.validate import ParameterError
     try:
         pipeline.load(args.data)  # a malformed dataset stops here, before anything is written or set up
         runtime.run_setup(quiet=True)
@@ -128,7 +129,7 @@ def cmd_compare(args):
 
 def _seeds(text):
     """Packing seeds from "1,2,3" or "1-3": distinct integers >= 1, at least two."""
-    from .validate import ParameterError
+    from extrudem.validate import ParameterError
     seeds = []
     try:
         for part in text.split(","):
@@ -142,8 +143,9 @@ def _seeds(text):
 
 
 def cmd_synth(args):
-    from . import data, synth
-    from .validate import ParameterError
+    from extrudem.evidence import data
+    from extrudem.diagnosis import synth
+    from extrudem.validate import ParameterError
     if args.like:
         try:
             synth.design_like(args.like)  # a malformed dataset stops here, before anything is set up
@@ -179,8 +181,10 @@ def _at_least(low):
 
 
 def cmd_diagnose(args):
-    from . import data, diagnose, pipeline
-    from .validate import ParameterError
+    from extrudem.evidence import data
+    from extrudem.diagnosis import diagnose
+    from extrudem.runs import pipeline
+    from extrudem.validate import ParameterError
     try:
         pipeline.load(args.data)  # a malformed dataset stops here, before anything is written or set up
         runtime.run_setup(quiet=True)
@@ -210,8 +214,9 @@ def cmd_diagnose(args):
 
 
 def cmd_calibrate_intervals(args):
-    from . import calibrate_intervals as ci, data, synth
-    from .validate import ParameterError
+    from extrudem.diagnosis import calibrate_intervals as ci, synth
+    from extrudem.evidence import data
+    from extrudem.validate import ParameterError
     settings = {"seeds": range(1, args.packings + 1) if args.packings else None,
                 "probe_seeds": tuple(range(1, args.probe_packings + 1)), "probe_points": args.probe_points,
                 "refine": args.refine}
@@ -246,8 +251,8 @@ def cmd_calibrate_intervals(args):
 
 def _print_plan(command, rows, args, then=""):
     """--dry-run: the jobs, which are done, and the time left from the preset's estimates."""
-    from .experiments import REGISTRY
-    from .study import CALIBRATION_ESTIMATE_S
+    from extrudem.experiments import REGISTRY
+    from extrudem.runs.study import CALIBRATION_ESTIMATE_S
     estimates = {"calibration": CALIBRATION_ESTIMATE_S[args.preset]} | {
         name: e.estimate_s[args.preset] for name, e in REGISTRY.items()}
     rerun, version = os.environ.get("EXTRUDEM_RERUN_STALE") == "1", runtime.code_version()
@@ -444,7 +449,7 @@ def build_parser():
     s.add_argument("--refine", type=int, default=2,
                    help="rounds of probes at the fitted strengths (default: %(default)s)")
     s.add_argument("--interval-calibration", default="default", metavar="FILE",
-                   help="the intervals' calibration on hidden data of this design (extrudem.coverage; default: the one "
+                   help="the intervals' calibration on hidden data of this design (extrudem.diagnosis.coverage; default: the one "
                         "bundled for the preset, if the data are of its design; none: the likelihood's own)")
     s.add_argument("--out", default="results/diagnose", help="report folder (default: %(default)s)")
     s.set_defaults(func=cmd_diagnose)
@@ -483,11 +488,11 @@ def build_parser():
 
 
 def main(argv=None):
-    from .campaign import CampaignError
-    from .results import FolderBusy
+    from extrudem.runs.campaign import CampaignError
+    from extrudem.results import FolderBusy
     args = build_parser().parse_args(argv)
     before = os.environ.get("EXTRUDEM_RERUN_STALE")
-    if getattr(args, "rerun_stale", False):  # every campaign of this command (extrudem.campaign.run) reads it
+    if getattr(args, "rerun_stale", False):  # every campaign of this command (extrudem.runs.campaign.run) reads it
         os.environ["EXTRUDEM_RERUN_STALE"] = "1"
     try:
         return args.func(args) or 0

@@ -8,7 +8,7 @@ which must hold exactly these names:
 * ``quick``: coarser than the paper, minutes per run, for command 1 and the diagnosis;
 * ``paper``: the paper's resolution (real particle sizes, the paper's containers and durations), hours.
 """
-from .validate import require
+from extrudem.validate import require
 
 NAMES = ("test", "quick", "paper")
 

@@ -7,7 +7,8 @@ import sys
 from yade import O, geom, pack
 import yade
 
-from extrudem import hcss, results, scene
+from extrudem.model import hcss, scene
+from extrudem import results
 
 out, factor = sys.argv[1], float(sys.argv[2])
 core, shell = 2e-3, 0.5e-3

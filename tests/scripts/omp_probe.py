@@ -5,7 +5,7 @@ import sys
 from yade import O, geom, pack
 import yade
 
-from extrudem import hcss
+from extrudem.model import hcss
 
 out = sys.argv[1]
 core, shell = 2e-3, 0.5e-3

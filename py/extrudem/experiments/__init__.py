@@ -13,8 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .. import presets
-from ..observables import RHEOMETER_OBSERVABLES
+from extrudem import presets
+from extrudem.evidence.observables import RHEOMETER_OBSERVABLES
 
 
 class Experiment:
@@ -22,7 +22,7 @@ class Experiment:
     a run is named by its key, a tuple whose first item is the mix (every run uses its mix's calibration).
 
     * ``name``: the test (the observables' ``test``, the run folders' prefix);
-    * ``observables``: its extrudem.observables.Observable records (units, ranges, nozzle, times);
+    * ``observables``: its extrudem.evidence.observables.Observable records (units, ranges, nozzle, times);
     * ``presets``: {preset: settings of its scenario}: exactly extrudem.presets.NAMES;
     * ``estimate_s``: {preset: wall time of one run at one thread [s]} (progress bars, --dry-run);
     * ``script``: its scenario in scenarios/; ``result_file``: the JSON that script writes.
@@ -63,7 +63,7 @@ class Experiment:
         return math.nan
 
     def design(self, preset):
-        """Synthetic test design (extrudem.synth): observation placeholders (value nan) at ``preset``."""
+        """Synthetic test design (extrudem.diagnosis.synth): observation placeholders (value nan) at ``preset``."""
         return []
 
     def report(self, context):

@@ -24,12 +24,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .. import continuum, packing, scene, walls
-from .. import mix as mixes
-from ..observables import LENGTH, Observable
-from ..presets import CONVEYOR_SPEED, D_MAX_MM, PISTON_SPEED, check as check_preset
-from ..validate import require
-from . import Experiment, Section, scanner, value_at
+from extrudem.evidence import continuum
+from extrudem.model import packing, scene, walls
+from extrudem.model import mix as mixes
+from extrudem.evidence.observables import LENGTH, Observable
+from extrudem.presets import CONVEYOR_SPEED, D_MAX_MM, PISTON_SPEED, check as check_preset
+from extrudem.validate import require
+from extrudem.experiments import Experiment, Section, scanner, value_at
 
 # Piston extruder (Sec. 2.4)
 BARREL_DIAMETER = 0.050  # [m]
@@ -69,7 +70,7 @@ class Extrusion:
     outlet_diameter: float
     settings: dict
     samples: list = field(default_factory=list)
-    progress: dict = None  # the run's loop state while it runs (extrudem.checkpoint)
+    progress: dict = None  # the run's loop state while it runs (extrudem.experiments.checkpoint)
 
 
 def settings_for(preset_name, piston_speed=PISTON_SPEED, conveyor_speed=CONVEYOR_SPEED, barrel_height=0.0,
@@ -158,10 +159,10 @@ def check_nozzle_spheres(diameter, outlet_diameter):
 
 def run(omega, handle, watchdog=None, effects=None, checkpoint=None):
     """Remove the bottom plane, drive the piston and the conveyor, sample every 0.1 s; ``effects``:
-    an effects specification (extrudem.effects) switched on for the run, after the packing; ``checkpoint``:
-    an extrudem.checkpoint.Checkpoint (default: none), the run resumed from it if it has one."""
-    from .. import checkpoint as checkpoints
-    from .. import effects as catalogue
+    an effects specification (extrudem.model.effects) switched on for the run, after the packing; ``checkpoint``:
+    an extrudem.experiments.checkpoint.Checkpoint (default: none), the run resumed from it if it has one."""
+    from extrudem.experiments import checkpoint as checkpoints
+    from extrudem.model import effects as catalogue
     watchdog = watchdog or scene.Watchdog("extrusion")
     checkpoint = checkpoint or checkpoints.Checkpoint("", 0)
     s, c = handle.settings, handle.concrete
@@ -233,7 +234,7 @@ SHELL_QUANTILES = (0.0, 0.05, 0.5, 0.95, 1.0)
 def drained_shells(omega, ids):
     """The particles' shells over their shells when the drainage started, at SHELL_QUANTILES (min, 5 %, median,
     95 %, max): whether the paste spread evenly or gathered in a few particles. [] without drainage."""
-    from .. import effects
+    from extrudem.model import effects
     starts = [getattr(e, "startShells", []) for e in effects.law_of(omega).effects]
     starts = next((s for s in starts if len(s)), [])
     if not starts:
@@ -374,7 +375,7 @@ class ExtrusionTest(Experiment):
     estimate_s = {"test": 22, "quick": 50, "paper": 4600}  # [s], as the slump's (experiments/slump.py)
     script = "extrude.py"
     result_file = "extrusion.json"
-    # The synthetic design (extrudem.synth): (mix, nozzle mm) sampled at times [s]; M1's extrusions cost twice
+    # The synthetic design (extrudem.diagnosis.synth): (mix, nozzle mm) sampled at times [s]; M1's extrusions cost twice
     # those of M3 at `test` (46 s against 18 s).
     synthetic = {"test": dict(runs=(("M2", 30), ("M3", 25)), times=(0.4, 0.8, 1.2)),
                  "quick": dict(runs=(("M2", 30), ("M3", 25)), times=(0.5, 1.0, 1.5, 2.0)),
@@ -416,14 +417,14 @@ class ExtrusionTest(Experiment):
         return value_at(r["time_s"], series, o.time), ""
 
     def continuum(self, name, mix, time=math.nan, nozzle=math.nan, piston_speed=PISTON_SPEED):
-        """Benbow-Bridgwater's steady piston force (extrudem.continuum.extrusion_force) for the force."""
+        """Benbow-Bridgwater's steady piston force (extrudem.evidence.continuum.extrusion_force) for the force."""
         if name != "extrusion_force" or math.isnan(nozzle):
             return math.nan
         return continuum.extrusion_force(mix.rheology.dynamic_yield_stress, mix.rheology.plastic_viscosity, nozzle,
                                          piston_speed=piston_speed)
 
     def design(self, preset):
-        from ..data import Observation
+        from extrudem.evidence.data import Observation
         d = self.synthetic[check_preset(preset)]
         out = []
         for mix, nozzle in d["runs"]:
@@ -460,7 +461,7 @@ def beside_continuum(experiment, ctx):
 
 def _force_figure(ctx, path):
     """Force against time per nozzle, one panel per mix."""
-    from ..report import pyplot, save
+    from extrudem.evidence.report import pyplot, save
     plt = pyplot()
     names = sorted(ctx.mixes)
     fig, axes = plt.subplots(1, len(names), figsize=(4 * len(names), 3.4), squeeze=False)
@@ -486,7 +487,7 @@ def _force_figure(ctx, path):
 
 def _width_figure(ctx, path):
     """Filament width against the nozzle ratio."""
-    from ..report import pyplot, save
+    from extrudem.evidence.report import pyplot, save
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(5, 3.4))
     for m in sorted(ctx.mixes):
@@ -505,7 +506,7 @@ def _width_figure(ctx, path):
 
 def _clogging_figure(ctx, path):
     """Clogging map: nozzle ratio x fineness modulus."""
-    from ..report import pyplot, save
+    from extrudem.evidence.report import pyplot, save
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(5, 3.4))
     for (mix, d), r in ctx.results.items():

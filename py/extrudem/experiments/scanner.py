@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..validate import require
+from extrudem.validate import require
 
 
 @dataclass

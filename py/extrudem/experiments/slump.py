@@ -19,12 +19,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .. import continuum, packing, scene, walls
-from .. import mix as mixes
-from ..observables import LENGTH, Observable
-from ..presets import check as check_preset
-from ..validate import require
-from . import Experiment, Section, value_at
+from extrudem.evidence import continuum
+from extrudem.model import packing, scene, walls
+from extrudem.model import mix as mixes
+from extrudem.evidence.observables import LENGTH, Observable
+from extrudem.presets import check as check_preset
+from extrudem.validate import require
+from extrudem.experiments import Experiment, Section, value_at
 
 # ASTM C143 slump cone [m] (Sec. 2.2)
 CONE = {"top_diameter": 0.100, "bottom_diameter": 0.200, "height": 0.300}
@@ -36,7 +37,7 @@ LIFT_SPEED = 0.06  # [m/s], paper Sec. 3.3.1
 LIFT_TIME = 5.0    # [s]
 
 # Resolution presets: coarse-graining factor on all sizes, settling tolerance (mean unbalanced-force
-# ratio; paper 1e-5), time caps [s of simulated time], checkpoints every [s of simulated time] (extrudem.checkpoint;
+# ratio; paper 1e-5), time caps [s of simulated time], checkpoints every [s of simulated time] (extrudem.experiments.checkpoint;
 # 0: none).
 PRESETS = {
     "test": dict(scale=4.0, d_cut_mm=2.36, tolerance=2e-2, fill_time=0.6, flow_time=1.5, lift_time=LIFT_TIME,
@@ -73,7 +74,7 @@ class Slump:
     base_id: int
     region: packing.Frustum
     settings: dict
-    progress: dict = None  # the test's loop state while it runs (extrudem.checkpoint)
+    progress: dict = None  # the test's loop state while it runs (extrudem.experiments.checkpoint)
     forces_before_lift: np.ndarray = field(default_factory=lambda: np.empty((0, 2)))
 
 
@@ -84,7 +85,7 @@ def build(omega, mix_name="M1", preset_name="test", seed=1, rheology=None, max_c
     in ``data_dir``, or a mix.Mix; ``rheology`` replaces the mix's (a hcss.Rheology),
     ``max_comp_force`` [N] the starting F_max,comp (a calibrated value), or
     ``comp_factor`` times the von Mises value (scene.concrete_material). ``checkpoint``: an
-    extrudem.checkpoint.Checkpoint that also saves the packing as it goes; ``resumed``: the handle it resumed,
+    extrudem.experiments.checkpoint.Checkpoint that also saves the packing as it goes; ``resumed``: the handle it resumed,
     whose packing (in the scene already loaded) is then carried on. ``scale``: a coarse-graining factor other than the
     preset's (a resolution study), the preset's other settings kept."""
     from yade import utils
@@ -127,12 +128,12 @@ def contact_forces_by_height(omega):
 
 def run(omega, handle, watchdog=None, effects=None, checkpoint=None):
     """Lift the cone, let the concrete flow to rest; ``effects``: an effects specification
-    ({name: {attribute: value}}, extrudem.effects) switched on for the test, after the packing;
-    ``checkpoint``: an extrudem.checkpoint.Checkpoint (default: none), the run resumed from it if it has one."""
+    ({name: {attribute: value}}, extrudem.model.effects) switched on for the test, after the packing;
+    ``checkpoint``: an extrudem.experiments.checkpoint.Checkpoint (default: none), the run resumed from it if it has one."""
     import yade
 
-    from .. import checkpoint as checkpoints
-    from .. import effects as catalogue
+    from extrudem.experiments import checkpoint as checkpoints
+    from extrudem.model import effects as catalogue
     watchdog = watchdog or scene.Watchdog("slump")
     checkpoint = checkpoint or checkpoints.Checkpoint("", 0)
     c, s = handle.concrete, handle.settings
@@ -209,7 +210,7 @@ class SlumpTest(Experiment):
     estimate_s = {"test": 17, "quick": 60, "paper": 21600}
     script = "slump.py"
     result_file = "slump.json"
-    # The synthetic design (extrudem.synth). At `test` the ~400-500-particle slumps of M1 and M2 sit at the
+    # The synthetic design (extrudem.diagnosis.synth). At `test` the ~400-500-particle slumps of M1 and M2 sit at the
     # collapse threshold and fall either way: M2 on seed 1 gave 139 mm with rolling resistance 0.1 and 6 mm
     # with 0.1001 (M1, seeds 1 and 2: 129 and 14 mm), so they carry no information on an effect; `times`: the
     # slump and the slump flow also at these times [s] after the lift starts: at `test` the Herschel-Bulkley
@@ -230,14 +231,14 @@ class SlumpTest(Experiment):
         return value_at(h["time_s"], h[f"{o.experiment}_m"], o.time), "during the lift"
 
     def continuum(self, name, mix, time=math.nan, nozzle=math.nan):
-        """Eq. 5's yield-stress fluid released from the cone (extrudem.continuum.slump), at the dynamic yield
+        """Eq. 5's yield-stress fluid released from the cone (extrudem.evidence.continuum.slump), at the dynamic yield
         stress; the final value only."""
         if not math.isnan(time):
             return math.nan
         return continuum.slump(mix.rheology.dynamic_yield_stress, mix.density)[0 if name == "slump" else 1]
 
     def design(self, preset):
-        from ..data import Observation
+        from extrudem.evidence.data import Observation
         d = self.synthetic[check_preset(preset)]
         return [Observation(e, mix, math.nan, t, math.nan, math.nan, "", "", "")
                 for mix in d["mixes"] for e in self.observable_names for t in (math.nan, *d["times"])]
@@ -280,7 +281,7 @@ def _of(error, measured):
 def _bars(experiment, ctx, path):
     """Slump and slump flow per mix: measured, ours (over packings: the mean and its standard deviation), the
     paper's DEM, the continuum."""
-    from ..report import pyplot, save
+    from extrudem.evidence.report import pyplot, save
     plt = pyplot()
     names = sorted(ctx.mixes)
     fig, axes = plt.subplots(1, 2, figsize=(9, 3.4))

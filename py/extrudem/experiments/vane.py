@@ -32,11 +32,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .. import packing, scene, walls
-from .. import mix as mixes
-from ..observables import STRESS, Observable
-from ..presets import check as check_preset
-from . import Experiment, Section
+from extrudem.model import packing, scene, walls
+from extrudem.model import mix as mixes
+from extrudem.evidence.observables import STRESS, Observable
+from extrudem.presets import check as check_preset
+from extrudem.experiments import Experiment, Section
 
 CUP_DIAMETER = 0.080   # [m]
 FILL_HEIGHT = 0.080    # [m]
@@ -149,7 +149,7 @@ def run(omega, handle, watchdog=None, effects=None):
     import yade
     from yade import utils
 
-    from .. import effects as catalogue
+    from extrudem.model import effects as catalogue
     watchdog = watchdog or scene.Watchdog("vane")
     catalogue.install(omega, effects or {})
     c = handle.concrete
@@ -223,7 +223,7 @@ def _table(experiment, ctx):
 
 
 def _bars(experiment, ctx, path):
-    from ..report import pyplot, save
+    from extrudem.evidence.report import pyplot, save
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(5, 3.4))
     names = sorted(ctx.mixes)

@@ -1,14 +1,18 @@
 """``extrudem compare``: a dataset against a model version, from the data to the report.
 
 The dataset is read and checked first (a malformed file stops everything before any run or output),
-then the runs (extrudem.study), the comparison (extrudem.compare) and the report (extrudem.report).
+then the runs (extrudem.runs.study), the comparison (extrudem.evidence.compare) and the report (extrudem.evidence.report).
 """
 import dataclasses
 import time
 from pathlib import Path
 
-from . import compare as comparison
-from . import calibration, data, experiments, mix, report, results, study
+from extrudem.evidence import compare as comparison
+from extrudem.experiments import calibration
+from extrudem.evidence import data, report
+from extrudem import experiments, results
+from extrudem.model import mix
+from extrudem.runs import study
 
 
 def load(data_dir):
@@ -29,7 +33,7 @@ def compare(data_dir, model, out, workers=2, progress=print, tolerance=0.1, runs
     writes into ``out`` or ``runs``. ``dry_run``: nothing runs or is written; returns study.plan's list."""
     observations, reference, mixes = load(data_dir)
     if model.nozzle_spheres:  # the dataset's own nozzles too: refused before any run, not after the calibrations
-        from .experiments import extrusion
+        from extrudem.experiments import extrusion
         for key in study.needed(observations, model).get("extrusion", []):
             extrusion.check_nozzle_spheres(model.nozzle_spheres, key[1] * 1e-3)
     runs = out if runs is None else runs
@@ -99,11 +103,12 @@ def record_version(ledger_path, observations, predict, model, data_dir, toleranc
     observation -> (value or None, note). The uncertainty, the same for every version of the ledger: ``sigma``
     {observation key: σ} as a diagnosis states it (measurement and the base ensemble's packing scatter, absolute),
     by default the one of a diagnosis.json beside the ledger; without one, the measurement's alone. Returns the
-    row's errors (extrudem.diagnosis.errors)."""
+    row's errors (extrudem.diagnosis.statistics.errors)."""
     import json
     import numpy as np
-    from . import diagnosis, ledger
-    predicted = [(o, predict(o)[0]) for o in diagnosis.usable(observations)]
+    from extrudem.diagnosis import statistics
+    from extrudem.evidence import ledger
+    predicted = [(o, predict(o)[0]) for o in statistics.usable(observations)]
     used = [o for o, v in predicted if v is not None]
     p = np.array([v for _, v in predicted if v is not None], float)
     beside = Path(ledger_path).parent / "diagnosis.json"
@@ -113,8 +118,8 @@ def record_version(ledger_path, observations, predict, model, data_dir, toleranc
         s = np.array([sigma[observation_key(o)] for o in used], float)
         rule = "measurement and packing scatter (the diagnosis's base ensemble)"
     else:
-        s, rule = diagnosis.measurement_sigma(used, tolerance), "measurement only"
-    err = diagnosis.errors(used, p, s, len(model.effects))
+        s, rule = statistics.measurement_sigma(used, tolerance), "measurement only"
+    err = statistics.errors(used, p, s, len(model.effects))
     nozzle = f" (nozzle {model.nozzle_text})" if model.nozzle_spheres else ""
     label = label or ("base" if not model.effects else "+ " + model.effects_text) + nozzle
     ledger.record(ledger_path, label, model.effects_text, model.preset, model.seed, len(used), err["chi2"],

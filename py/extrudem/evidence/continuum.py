@@ -28,8 +28,8 @@ import math
 from scipy.integrate import quad
 from scipy.optimize import brentq
 
-from .presets import PISTON_SPEED
-from .validate import require
+from extrudem.presets import PISTON_SPEED
+from extrudem.validate import require
 
 G = 9.81
 

@@ -1,16 +1,16 @@
 """``extrudem synth``: a measurement dataset made by the model with hidden effects, plus noise.
 
-The dataset folder holds what a laboratory would hand over, in the standard format (extrudem.data):
+The dataset folder holds what a laboratory would hand over, in the standard format (extrudem.evidence.data):
 ``mixes.csv`` and ``observations.csv`` with the paper's rheometer rows (the model's inputs) and the
 synthetic slump, slump flow, piston force and extruded mass of a fixed test design. Each synthetic value
 is the model's prediction times (1 + noise·ε), ε standard normal, and states the uncertainty
-noise·|value|; a noisy reading outside its observable's physical range (extrudem.observables: a spread
+noise·|value|; a noisy reading outside its observable's physical range (extrudem.evidence.observables: a spread
 below the cone's base early in the lift, where the model's particles sit inside the cone) is read at the
 range's end, as an instrument would, so the dataset always loads. Nothing in the folder names the effects, their strengths or the packing seed: the
 provenance reads ``synthetic measurement`` and the runs live outside it. The answer key (effects,
 strengths, noise, seed, noise-free values) is written to a separate file, by default beside the folder.
 The test design is each experiment's (extrudem.experiments: its ``design(preset)``). With ``like`` (a dataset
-folder, a user's measurements) the design is that dataset's instead: its usable observations (extrudem.diagnosis.usable)
+folder, a user's measurements) the design is that dataset's instead: its usable observations (extrudem.diagnosis.statistics.usable)
 and its mixes and rheometer rows, which are the model's inputs, so that a diagnosis of the synthetic data shares its
 runs with the diagnosis of the measurements; each synthetic reading then gets the relative uncertainty its measured
 one states, unless a noise is given.
@@ -28,11 +28,13 @@ from pathlib import Path
 
 import numpy as np
 
-from . import data, experiments, presets, results, study
-from .experiments import OBSERVABLES
-from .observables import RHEOMETER
-from .results import write_atomic
-from .validate import require
+from extrudem.evidence import data
+from extrudem import experiments, presets, results
+from extrudem.runs import study
+from extrudem.experiments import OBSERVABLES
+from extrudem.evidence.observables import RHEOMETER
+from extrudem.results import write_atomic
+from extrudem.validate import require
 
 PROVENANCE = "synthetic measurement"
 
@@ -46,7 +48,7 @@ def design(preset):
 def design_like(like):
     """The observations of the dataset folder ``like`` that a diagnosis uses (its design), each with its relative
     uncertainty (stated uncertainty / |value|, nan where none is stated)."""
-    from .diagnosis import usable
+    from extrudem.diagnosis.statistics import usable
     observations = usable(data.load_dataset(like)[0])
     require("like", str(like), bool(observations), "a dataset with at least one continuous measured observation")
     return observations, np.array([o.uncertainty / abs(o.value) if o.uncertainty > 0 and o.value else math.nan
@@ -111,7 +113,7 @@ def synth_many(cases, noise, seed, preset="test", work=None, workers=2, progress
     for spec, out, key, _, _ in jobs:
         require("key", str(key), out not in key.parents, f"outside the dataset folder {out}")
         require("work", str(work), out not in work.parents and work != out, f"outside the dataset folder {out}")
-    from .mix import inputs_digest
+    from extrudem.model.mix import inputs_digest
     inputs = inputs_digest(template)  # the template's mixes and rheology: the runs diagnose makes of our datasets
     models = [study.Model(preset, case_seed, spec, nozzles=(), inputs=inputs) for spec, _, _, case_seed, _ in jobs]
     if dry_run:
@@ -153,9 +155,9 @@ def _write(observations, model, out, key, work, noise, seed, template=data.BUNDL
 
 
 def write_dataset(out, rows, template=data.BUNDLED):
-    """The dataset folder ``out`` (replaced atomically): ``rows`` (dicts of extrudem.data.COLUMNS) after the
+    """The dataset folder ``out`` (replaced atomically): ``rows`` (dicts of extrudem.evidence.data.COLUMNS) after the
     template's (by default the paper's) rheometer rows, the model's inputs, and its mixes; it must load
-    (extrudem.data.load_dataset)."""
+    (extrudem.evidence.data.load_dataset)."""
     out, template = Path(out), Path(template)
     with open(template / "observations.csv", newline="") as f:
         paper = [{k: r.get(k, "") for k in data.COLUMNS} for r in csv.DictReader(f) if r["experiment"] in RHEOMETER]
@@ -178,7 +180,7 @@ def constructed_rows(keys, values, noise, provenance):
     """Rows of a constructed dataset (a closed-form world's, no YADE): ``keys`` (experiment, mix, nozzle_mm,
     time_s) as written in observations.csv, ``values`` in SI, each written in its observable's usual unit to 6
     significant digits with the uncertainty noise·|value|. The unit conversion is here so that a world that
-    predicts in SI and the data a user writes in mm meet as extrudem.data reads them."""
+    predicts in SI and the data a user writes in mm meet as extrudem.evidence.data reads them."""
     rows = []
     for (experiment, mix, nozzle, time_s), v in zip(keys, values):
         unit = OBSERVABLES[experiment].written[0]

@@ -7,7 +7,7 @@ Conventions (SI; residual = model − measurement; N observations in use):
   expectation; the measured specimen is one more random arrangement, independent of ours.
 * **Packing scatter** (:func:`estimate_scatter`). Run by run (one run, one specimen), the relative deviations
   (y − ȳ)/|ȳ| of the P packings give each quantity of the run (a slump's heights, its spreads, a piston's forces:
-  ``extrudem.diagnosis.quantity``) a common mode (one specimen moves a quantity's readings together; loadings in
+  ``extrudem.diagnosis.statistics.quantity``) a common mode (one specimen moves a quantity's readings together; loadings in
   units of each reading's own scatter, signs from the first principal component), the correlation of the run's
   common modes (estimated and shrunk toward 0), their covariance with ν = P − 1 degrees of freedom, and each
   observation's own variance; scales and own variances shrunk toward their level on a log scale. S = D R D,
@@ -335,7 +335,7 @@ def _solve(K, v):
 class Likelihood:
     """The measured data against the ensemble: deviance and χ² of a predicted vector (module doc).
 
-    ``measured``: an object with ``residuals(predicted)`` (extrudem.diagnosis.Measured: bounds that hold leave no
+    ``measured``: an object with ``residuals(predicted)`` (extrudem.diagnosis.statistics.Measured: bounds that hold leave no
     residual); ``sigma_meas`` (N,); ``mean`` ȳ (N,); ``scatter``: :class:`Scatter`. Each run's specimen is its own:
     the covariance is block-diagonal by run, C = M + τ_c² G Φ Gᵀ with M diagonal (measurement, signature and the own
     variances at scale τ_o²), and in each run the common modes' scale τ_c² (ν = P − 1) and the own variances' scale

@@ -9,7 +9,7 @@ import io
 import time
 from pathlib import Path
 
-from .results import write_atomic
+from extrudem.results import write_atomic
 
 COLUMNS = ("version", "effects", "preset", "seed", "observations", "chi2", "reduced_chi2", "mean_relative_error",
            "failing", "sigma", "dataset", "added")

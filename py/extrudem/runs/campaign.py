@@ -24,9 +24,9 @@ from concurrent.futures import ThreadPoolExecutor, as_completed
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from . import runtime
-from .results import write_atomic, write_json
-from .validate import require
+from extrudem import runtime
+from extrudem.results import write_atomic, write_json
+from extrudem.validate import require
 
 
 JOB_RECORD = "job.json"
@@ -112,10 +112,10 @@ def run_job(job, env=None, timeout=None, rerun_stale=False):
 
 def _start(job):
     """Record the job's arguments and code version in its folder; a result or checkpoint made with other arguments
-    is removed first (a checkpoint made by other code is resumed, and the result says so: extrudem.checkpoint)."""
+    is removed first (a checkpoint made by other code is resumed, and the result says so: extrudem.experiments.checkpoint)."""
     out = Path(job.out)
     if job.made_by() != job.key():
-        for f in [out / job.result] + sorted(out.glob("checkpoint*")):  # extrudem.checkpoint's files
+        for f in [out / job.result] + sorted(out.glob("checkpoint*")):  # extrudem.experiments.checkpoint's files
             f.unlink(missing_ok=True)
     write_json(out / JOB_RECORD, job.key())
     write_atomic(out / CODE_RECORD, runtime.code_version() + "\n")

@@ -1,7 +1,7 @@
 """Kinematically driven two-body YADE scenes: drive a contact through any path and record it.
 
 Used by the contact-law tests and the documentation's force-separation figure; handy to explore
-the law interactively (``from extrudem import lawtester``).
+the law interactively (``from extrudem.model import lawtester``).
 
 Both bodies have all degrees of freedom blocked, so YADE's NewtonIntegrator moves them exactly at
 their prescribed velocities; the collider, InteractionLoop and our functors run as in any scene.
@@ -12,7 +12,7 @@ import numpy as np
 import yade
 from yade import O, utils
 
-from extrudem import hcss
+from extrudem.model import hcss
 
 DT = 1e-5
 

@@ -23,9 +23,9 @@ import pickle
 import time
 from pathlib import Path
 
-from .results import write_atomic
-from .scenario_io import reattach, save_sorted
-from .validate import require
+from extrudem.results import write_atomic
+from extrudem.experiments.scenario_io import reattach, save_sorted
+from extrudem.validate import require
 
 STATE = "checkpoint.pickle"
 

@@ -7,8 +7,8 @@ The constitutive law itself is C++: ``HcssMat``, ``HcssPhys``, ``Ip2_HcssMat_Hcs
 import math
 from dataclasses import dataclass
 
-from .walls import WALL_SELF_AVOID
-from .validate import require
+from extrudem.model.walls import WALL_SELF_AVOID
+from extrudem.validate import require
 
 
 @dataclass(frozen=True)
@@ -41,7 +41,7 @@ def contact_parameters(rheology, core_radius, shell_thickness, density, coordina
     3. Compressive force at which the paste between two cores yields:
        F_max,comp = sqrt(3) tau_0 A — von Mises: a Bingham paste yields in uniaxial compression at
        sqrt(3) times its shear yield stress. This is the *starting value*; the slump calibration
-       (paper Sec. 3.3.1, Eq. 5; :mod:`extrudem.calibration`) replaces it: pass ``max_comp_force``
+       (paper Sec. 3.3.1, Eq. 5; :mod:`extrudem.experiments.calibration`) replaces it: pass ``max_comp_force``
        [N] and the stiffnesses of step 6 follow it.
     4. Tensile yield of the bridge F_0 = tau_0 A (the paste yields in tension at its shear yield
        stress, Tresca); its peak F_max,ten = sqrt(3) tau_0 A, the von Mises tensile yield of the paste

@@ -2,7 +2,7 @@
 
 Conventions (residual = model − measurement, SI):
 
-* **The model is a random specimen** (extrudem.ensemble): predictions are the mean of an ensemble over
+* **The model is a random specimen** (extrudem.diagnosis.ensemble): predictions are the mean of an ensemble over
   packings; the residuals' covariance holds the measurement's uncertainty (σ_meas, stated, or the comparison's
   relative tolerance times the value), the measured specimen's packing scatter and our mean's (a correlated
   matrix estimated from the ensemble, its scale marginalised over its ν = P − 1 degrees of freedom), and the
@@ -14,14 +14,14 @@ Conventions (residual = model − measurement, SI):
   under-weight the very contrast an effect makes (on YADE's `test` packings, a slump's early readings against its
   final one: bench/null_calibration.py). So the drop in deviance is divided by the *inflation* along the fit's
   direction — how much more the P packings themselves scatter along w = C⁻¹Δ than C says (a sandwich,
-  extrudem.ensemble.Likelihood.direction_inflation) — and referred to F(k, ν) instead of χ²(k), ν the degrees of
+  extrudem.diagnosis.ensemble.Likelihood.direction_inflation) — and referred to F(k, ν) instead of χ²(k), ν the degrees of
   freedom that scatter is known to (Welch–Satterthwaite: P − 1 where the packings dominate, more where the
   measurement does). Without the ensemble's deviations both are the plain ones.
 * **Fit.** The strength minimising the deviance −2 ln L; pairs of effects with their responses added; 68 / 95 %
   intervals where the deviance is within inflation × F(1, ν)'s 68 / 95 % quantile of its minimum (profile
   likelihood; 1 and 3.84 when the inflation is 1 and P is large). χ² (rᵀC⁻¹r at the estimated scatter) is
   reported beside it.
-* **Calibrated intervals** (extrudem.coverage): on data of a design whose hidden strengths are known, the rise is
+* **Calibrated intervals** (extrudem.diagnosis.coverage): on data of a design whose hidden strengths are known, the rise is
   multiplied by a split-conformal factor q ≥ 1 per level, so that the stated coverage is the measured one.
 * **Verdict.** A candidate is claimed when the likelihood-ratio test against the model without it (the drop in
   deviance over the inflation, ~ F(1, ν) for one added parameter) gives p below ALPHA divided by the number of
@@ -36,8 +36,8 @@ from itertools import combinations
 import numpy as np
 from scipy import optimize, stats
 
-from . import experiments
-from .presets import D_MAX_MM
+from extrudem import experiments
+from extrudem.presets import D_MAX_MM
 
 ALPHA = 0.01          # family-wise false-claim rate
 BIC_SEPARATION = 2.0  # BIC difference below which two candidates are not told apart
@@ -68,7 +68,7 @@ def group(o):
 
 def quantity(o):
     """What an observation measures within its run, as a label: the observable (slump, slump flow, piston force,
-    extruded mass), mix and nozzle. Each has its own common mode in the packing scatter (extrudem.ensemble): on
+    extruded mass), mix and nozzle. Each has its own common mode in the packing scatter (extrudem.diagnosis.ensemble): on
     YADE's packings a slump test's height readings move together and its spreads together, but height and spread
     hardly move together (their correlation is estimated, not assumed)."""
     return f"{o.experiment} {o.mix}" + ("" if o.nozzle != o.nozzle else f" D{o.nozzle * 1e3:g}")
@@ -95,7 +95,7 @@ class Measured:
         self.upper = np.array([o.bound == "upper" for o in observations])
 
     def residuals(self, predicted):
-        """As extrudem.compare.residual, vectorised: a bound that holds leaves no residual."""
+        """As extrudem.evidence.compare.residual, vectorised: a bound that holds leaves no residual."""
         r = np.asarray(predicted, float) - self.value
         return np.where(self.lower, np.minimum(r, 0.0), np.where(self.upper, np.maximum(r, 0.0), r))
 
@@ -133,14 +133,14 @@ def errors(observations, predicted, sigma, k):
 class Fit:
     effects: tuple           # names
     strengths: tuple         # fitted, same order
-    deviance: float          # −2 ln L at the fit (extrudem.ensemble.Likelihood)
+    deviance: float          # −2 ln L at the fit (extrudem.diagnosis.ensemble.Likelihood)
     n: int
     baseline_deviance: float
     chi2: float = math.nan   # rᵀC⁻¹r at the fit, at the estimated packing scatter
     baseline_chi2: float = math.nan
     candidates: int = 1      # how many were tried (for the Bonferroni level)
     interval: tuple = ()     # one effect: deviance within q × inflation × F(1, ν)'s 68 % quantile of the best (χ²₁: 1;
-                             # q the interval calibration's factor, extrudem.coverage; 1 uncalibrated)
+                             # q the interval calibration's factor, extrudem.diagnosis.coverage; 1 uncalibrated)
     interval95: tuple = ()   # one effect: the same at 95 % (χ²₁: 3.84)
     span: tuple = ()         # one effect: the strengths its response covers (the fit's range)
     inflation: float = 1.0   # the ensemble's own scatter along the fit's direction over the likelihood's
@@ -197,8 +197,8 @@ def _profile(likelihood, response):
 
 
 def fit_one(likelihood, response, candidates=1, calibration=None):
-    """Best strength of one effect over the span its probes cover (extrudem.ensemble.Response); its intervals'
-    deviance rise times ``calibration``'s factors (extrudem.coverage.IntervalCalibration; None: 1)."""
+    """Best strength of one effect over the span its probes cover (extrudem.diagnosis.ensemble.Response); its intervals'
+    deviance rise times ``calibration``'s factors (extrudem.diagnosis.coverage.IntervalCalibration; None: 1)."""
     cost, grid, values, x, c = _profile(likelihood, response)
     inflation, nu = likelihood.direction_inflation(*response(x))
     rise = [inflation * _level(q, nu) * (1.0 if calibration is None else calibration.factor(q))
@@ -212,7 +212,7 @@ def fit_one(likelihood, response, candidates=1, calibration=None):
 def coverage_scores(likelihood, response, truth):
     """(s68, s95): the least factors on the 68 and 95 % intervals' deviance rise (fit_one) whose intervals, the
     connected range around the best, hold ``truth``: the highest deviance between the best and the truth above
-    the best's, over each uncalibrated rise; ∞ outside the probed span (extrudem.coverage)."""
+    the best's, over each uncalibrated rise; ∞ outside the probed span (extrudem.diagnosis.coverage)."""
     if not response.low <= truth <= response.high:
         return math.inf, math.inf
     cost, grid, values, x, c = _profile(likelihood, response)

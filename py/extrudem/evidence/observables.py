@@ -1,6 +1,6 @@
 """What a dataset can hold: the Observable record (units, physical range, whether a row names a nozzle or
 a time), the rheometer's quantities (the model's inputs) and the mixes file's ranges. Pure Python: the loader
-(extrudem.data) checks every row against these before a campaign starts. Each experiment declares its own
+(extrudem.evidence.data) checks every row against these before a campaign starts. Each experiment declares its own
 observables, and the rig dimensions their ranges come from, in its module (extrudem.experiments);
 ``extrudem.experiments.OBSERVABLES`` holds them all.
 

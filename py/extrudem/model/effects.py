@@ -16,7 +16,7 @@ import re
 import subprocess
 from dataclasses import dataclass
 
-from .validate import ParameterError
+from extrudem.validate import ParameterError
 
 
 @dataclass(frozen=True)
@@ -52,8 +52,8 @@ def catalogue():
 def catalogue_via_yade(spec_text=""):
     """The catalogue as {name: Candidate}, read by a YADE subprocess (for processes that do not import yade);
     ``spec_text`` is parsed there too, so a bad specification raises ParameterError here."""
-    from . import runtime
-    script = ("import json, sys; from dataclasses import asdict; from extrudem import effects; "
+    from extrudem import runtime
+    script = ("import json, sys; from dataclasses import asdict; from extrudem.model import effects; "
               "from extrudem.validate import ParameterError\n"
               "try:\n    effects.parse(sys.argv[1])\nexcept ParameterError as e:\n    print(json.dumps({'error': str(e)})); sys.exit(0)\n"
               "print(json.dumps({n: asdict(c) for n, c in effects.catalogue().items()}))")

@@ -12,7 +12,7 @@ import shutil
 import tempfile
 from pathlib import Path
 
-from . import experiments
+from extrudem import experiments
 
 
 def pyplot():
@@ -92,7 +92,7 @@ window.addEventListener("load", () => {{
 def write(out, table, observations, reference, results, mixes, model_text, model=None, extra_sections=""):
     """Write report.html, figures/, comparison.csv, summary.csv and each experiment's tables (CSV) into ``out``.
     ``results``: study.Results; ``model``: the study.Model the runs are of (its options, e.g. the piston speed)."""
-    from .compare import summary
+    from extrudem.evidence.compare import summary
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(dir=out, prefix=".report-"))

@@ -6,7 +6,7 @@ provenance, note. ``bound`` is empty (the value itself), ``lower`` (the quantity
 fineness_modulus, water_binder, sand_binder, max_aggregate_mm, provenance. Values are converted to SI.
 
 Every row is checked before anything runs: each observable's unit and physical range
-(extrudem.observables), a nozzle where the test has one and none where it has not, a time within the
+(extrudem.evidence.observables), a nozzle where the test has one and none where it has not, a time within the
 test's duration, a finite uncertainty >= 0. UTF-8 text with or without a byte-order mark, LF or CRLF
 line ends; blank lines (also rows of empty cells) are skipped. Two rows of the same observation (the same
 experiment, mix, nozzle, time and bound) are an error naming both: repeats of one measurement go in as one
@@ -20,10 +20,10 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .experiments import OBSERVABLES
-from .observables import MIX_RANGES, RHEOMETER
+from extrudem.experiments import OBSERVABLES
+from extrudem.evidence.observables import MIX_RANGES, RHEOMETER
 
-BUNDLED = Path(__file__).resolve().parents[2] / "data" / "paper"
+BUNDLED = Path(__file__).resolve().parents[3] / "data" / "paper"
 
 COLUMNS = ("experiment", "mix", "nozzle_mm", "time_s", "value", "unit", "uncertainty", "bound", "provenance", "note")
 REFERENCE_COLUMNS = ("experiment", "mix", "nozzle_mm", "time_s", "value", "unit", "relative_error", "bound",

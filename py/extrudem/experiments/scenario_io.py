@@ -7,7 +7,7 @@ import os
 import pickle
 from pathlib import Path
 
-from .results import write_atomic
+from extrudem.results import write_atomic
 
 
 # dataset folder ('' = bundled), F_max,comp factor, effects, packing cache folder ('' = none)
@@ -31,7 +31,7 @@ def arguments(prog, defaults, argv):
         parser.add_argument(f"--{key.replace('_', '-')}", dest=key, type=type(value), default=getattr(table, key))
     args = parser.parse_args(argv)
     args.data_dir = args.data or None
-    from . import effects
+    from extrudem.model import effects
     args.effect_spec = effects.parse(args.effects)  # checked before anything is built
     return args
 
@@ -60,7 +60,7 @@ def add_vtk(omega, folder, name, every=2000):
 
 def code_digest():
     """What a packing is made by: the sources (runtime.code_version) and the plugin library as built."""
-    from . import runtime
+    from extrudem import runtime
     h = hashlib.sha256(runtime.code_version().encode())
     lib = Path(os.environ.get("EXTRUDEM_YADE_LIBDIR", "")) / "extrudem" / "libextrudem.so"
     if lib.is_file():
@@ -72,8 +72,8 @@ def code_digest():
 def packing_key(script, args):
     """File stem of a packing in the cache: the script, every argument that shapes the scene before the run
     (not the effects: they are switched on after packing), the dataset's model inputs and the code."""
-    from .data import BUNDLED
-    from .mix import inputs_digest
+    from extrudem.evidence.data import BUNDLED
+    from extrudem.model.mix import inputs_digest
     shaping = sorted((k, str(v)) for k, v in vars(args).items() if k not in NOT_PACKING)
     inputs = inputs_digest(args.data_dir or BUNDLED)
     text = repr((script, shaping, inputs, code_digest()))
@@ -86,9 +86,9 @@ def job_identity(args):
 
 
 def checkpoints(args, preset_every):
-    """The run's extrudem.checkpoint.Checkpoint in ``args.out``; ``args.checkpoint_every`` resolved first (-1: the
+    """The run's extrudem.experiments.checkpoint.Checkpoint in ``args.out``; ``args.checkpoint_every`` resolved first (-1: the
     preset's ``preset_every``), so that the packing's key holds the interval used."""
-    from . import checkpoint
+    from extrudem.experiments import checkpoint
     args.checkpoint_every = checkpoint.interval(args.checkpoint_every, preset_every)
     return checkpoint.Checkpoint(args.out, args.checkpoint_every, job_identity(args), code_digest())
 

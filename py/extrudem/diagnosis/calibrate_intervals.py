@@ -1,13 +1,13 @@
 """``extrudem calibrate-intervals``: the diagnosis's 68 / 95 % intervals calibrated on hidden datasets of the user's
-own design (extrudem.coverage), so that a diagnosis of their measurements states intervals whose coverage is
+own design (extrudem.diagnosis.coverage), so that a diagnosis of their measurements states intervals whose coverage is
 measured. The bundled calibration (data/interval-calibration/) holds only for the test design; a user's dataset has
 its own observations, mixes and uncertainties, so it needs its own.
 
-The calibration set, fixed before any run: ``datasets`` synthetic datasets like the user's (extrudem.synth with
+The calibration set, fixed before any run: ``datasets`` synthetic datasets like the user's (extrudem.diagnosis.synth with
 ``like``: their observations, mixes and rheometer rows; each reading with its own stated relative uncertainty
 unless ``noise`` is given). Dataset i lies on packing ``first_seed`` + i, beyond every packing a diagnosis uses, and
 hides the catalogue's effects in turn (by name), each at a strength drawn uniformly in the probes' coordinate
-u = asinh(x / default) over its physical range (extrudem.diagnose.probe_strengths; a generator seeded with
+u = asinh(x / default) over its physical range (extrudem.diagnosis.diagnose.probe_strengths; a generator seeded with
 ``first_seed``): a strength anywhere in the range, linear near 0 and logarithmic far out, as the probes assume.
 Each dataset is diagnosed as ``extrudem diagnose`` would with the same settings and scored on its hidden effect's
 fit (diagnosis.coverage_scores); the factors are the scores' conformal quantiles. "Datasets like these" is then
@@ -24,9 +24,9 @@ from pathlib import Path
 
 import numpy as np
 
-from . import coverage, diagnose, synth
-from .results import write_atomic, write_json
-from .validate import require
+from extrudem.diagnosis import coverage, diagnose, synth
+from extrudem.results import write_atomic, write_json
+from extrudem.validate import require
 
 FIRST_SEED = 2001   # above every packing a diagnosis uses (at most diagnose's most_packings) and synth's default 1001
 DATASETS = 40       # ⌈(n + 1) 0.95⌉ <= n needs n >= 19; 40 gives each of 5 effects 8
@@ -65,7 +65,7 @@ def synthesize_in_yade(items, like, preset, runs, workers, scheduler, progress):
 def calibrate_intervals(like, preset, out, datasets=DATASETS, first_seed=FIRST_SEED, noise=None, runs=None,
                         catalogue=None, workers=2, scheduler=None, progress=print, synthesize=synthesize_in_yade,
                         dry_run=False, judge=None, **diagnosis):
-    """Calibrate the intervals for data like ``like`` (module doc); ``diagnosis``: extrudem.diagnose.diagnose_many's
+    """Calibrate the intervals for data like ``like`` (module doc); ``diagnosis``: extrudem.diagnosis.diagnose.diagnose_many's
     settings (seeds, probe_seeds, probe_points, refine, most_packings, tolerance, simulator); ``synthesize``: how
     the hidden datasets are made (default: synth in YADE; a test hands in a closed-form world). Returns the
     coverage.IntervalCalibration, also written to ``out``/interval-calibration.json; with ``dry_run`` runs and
@@ -93,7 +93,7 @@ def calibrate_intervals(like, preset, out, datasets=DATASETS, first_seed=FIRST_S
     out = Path(out).resolve()
     runs = out if runs is None else Path(runs).resolve()
     if catalogue is None:
-        from . import effects
+        from extrudem.model import effects
         catalogue = effects.catalogue_via_yade()
     hidden, labels, items = hidden_items(catalogue, out, datasets, first_seed, noise)
     if dry_run:

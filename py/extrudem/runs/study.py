@@ -1,7 +1,7 @@
 """A dataset against the model: the runs it needs, run in parallel and resumably, and a prediction for
 every observation.
 
-A model version is a resolution preset, a packing seed and a set of effects (extrudem.effects). For
+A model version is a resolution preset, a packing seed and a set of effects (extrudem.model.effects). For
 each mix of the dataset the paper's calibration runs first (scenarios/calibrate.py: F_max,comp as a
 factor over its starting value); then every experiment of the registry (extrudem.experiments) runs
 what its observations need (the slump: one test per mix; the extrusion: one per mix and nozzle), all
@@ -13,9 +13,11 @@ import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from . import calibration, campaign, experiments, presets, runtime
-from .results import read_json
-from .validate import require
+from extrudem.experiments import calibration
+from extrudem.runs import campaign
+from extrudem import experiments, presets, runtime
+from extrudem.results import read_json
+from extrudem.validate import require
 
 
 @dataclass
@@ -36,7 +38,7 @@ class Model:
 
     @property
     def effects_text(self):
-        from . import effects
+        from extrudem.model import effects
         return effects.text(self.effects)
 
     @property
@@ -203,9 +205,9 @@ def load(observations, model, out):
 
 
 def predictor(results, read=True):
-    """predict(observation) -> (value SI or None, note) for extrudem.compare: the model's value as the observable is
+    """predict(observation) -> (value SI or None, note) for extrudem.evidence.compare: the model's value as the observable is
     read (``Observable.read``: at its range's end outside it, as the measurement is), or its own value (``read``
-    False: what extrudem.synth adds its noise to before its instrument reads it)."""
+    False: what extrudem.diagnosis.synth adds its noise to before its instrument reads it)."""
     def predict(o):
         e = experiments.of(o)
         if e is None:

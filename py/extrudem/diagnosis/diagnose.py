@@ -1,9 +1,9 @@
 """``extrudem diagnose``: where the model fails, which catalogue effect is missing, and the comparison
-rerun with it (the statistics are in extrudem.diagnosis and extrudem.ensemble).
+rerun with it (the statistics are in extrudem.diagnosis.statistics and extrudem.diagnosis.ensemble).
 
 The diagnosis asks a *simulator* for predictions: a callable taking [(case, model version)] and returning,
 for each, the predictions (an array over the case's observations in use, nan where a run gives none). The
-default, :class:`YadeSimulator`, runs the campaigns (extrudem.study) under ``<runs>/runs``; a test can hand
+default, :class:`YadeSimulator`, runs the campaigns (extrudem.runs.study) under ``<runs>/runs``; a test can hand
 in any function of the model version, and so test the diagnosis without YADE. The candidates come as a
 catalogue {name: effects.Candidate} (name, strength attribute, default, physical range): by default the
 plugin's classes, read through a YADE subprocess.
@@ -12,7 +12,7 @@ The model is a random specimen, and so are the data: the data's packing is never
 defaults to ``out``), shared by every dataset diagnosed with the same ``runs`` folder:
 
 1. the base model at packing seeds 1, 2, ... (``seeds``; by default first ``FIRST_PACKINGS``, then as many as
-   the data's uncertainty asks for, extrudem.ensemble.packings_needed, at most ``most_packings``);
+   the data's uncertainty asks for, extrudem.diagnosis.ensemble.packings_needed, at most ``most_packings``);
 2. every catalogue effect at ``probe_points`` strengths across its physical range (``probe_strengths``: evenly
    in asinh(x / default), linear near 0 and logarithmic far from it, either sign where the range has it), each on
    the ``probe_seeds`` packings of the base (common random numbers): the signature and its own uncertainty;
@@ -21,7 +21,7 @@ defaults to ``out``), shared by every dataset diagnosed with the same ``runs`` f
    quarter in round 2, ... (so that datasets whose fits lie close share these runs): the response is known
    where the data point, its curvature too; a claimed pair is run together once.
 
-The intervals are calibrated (extrudem.coverage) when an interval calibration of the data's design and preset is
+The intervals are calibrated (extrudem.diagnosis.coverage) when an interval calibration of the data's design and preset is
 given or bundled (``data/interval-calibration/<preset>.json``); otherwise they are the likelihood's own, and the
 summary says which.
 
@@ -40,9 +40,13 @@ from pathlib import Path
 import numpy as np
 from scipy import stats
 
-from . import coverage, diagnosis, effects, ensemble, ledger, mix, pipeline, results, study
-from .results import write_json
-from .validate import require
+from extrudem.diagnosis import coverage, statistics, ensemble
+from extrudem.model import effects, mix
+from extrudem.evidence import ledger
+from extrudem.runs import pipeline, study
+from extrudem import results
+from extrudem.results import write_json
+from extrudem.validate import require
 
 FIRST_PACKINGS = 4        # base packings before the data's uncertainty decides how many more
 PROBE_SEEDS = (1, 2, 3)   # packings every probe runs on (common random numbers with the base)
@@ -140,7 +144,7 @@ def _predict(used, model, runs):
 
 
 class YadeSimulator:
-    """The model run in YADE: one campaign per batch (extrudem.study.run_sets) under ``runs``, on ``workers``
+    """The model run in YADE: one campaign per batch (extrudem.runs.study.run_sets) under ``runs``, on ``workers``
     local processes or the Dask cluster at ``scheduler``; predictions read from the finished runs."""
 
     def __init__(self, runs, workers=2, scheduler=None, progress=print):
@@ -162,7 +166,7 @@ class Case:
         self.data_dir, self.out = Path(data_dir).resolve(), Path(out).resolve()
         self.observations, self.reference, self.mixes = pipeline.load(self.data_dir)
         self.inputs = mix.inputs_digest(self.data_dir)
-        self.used = diagnosis.usable(self.observations)   # what the simulator predicts (fixed)
+        self.used = statistics.usable(self.observations)   # what the simulator predicts (fixed)
         self.preset, self.seeds = preset, list(seeds)
         self.probes = {}                                  # {effect: {strength: None}} probed so far
         self.confirmed = None
@@ -200,7 +204,7 @@ def diagnose(data_dir, preset, out, **options):
     return summaries if options.get("dry_run") else summaries[0]
 
 
-BUNDLED_CALIBRATIONS = Path(__file__).resolve().parents[2] / "data" / "interval-calibration"
+BUNDLED_CALIBRATIONS = Path(__file__).resolve().parents[3] / "data" / "interval-calibration"
 
 
 def design_key(o):
@@ -216,7 +220,7 @@ def interval_calibration(given, preset):
     path = BUNDLED_CALIBRATIONS / f"{preset}.json" if given == "default" else Path(given)
     if given == "default" and not path.is_file():
         return None, f"uncalibrated: no interval calibration bundled for preset {preset!r}"
-    require("interval_calibration", str(path), path.is_file(), "an existing file (extrudem.coverage's JSON)")
+    require("interval_calibration", str(path), path.is_file(), "an existing file (extrudem.diagnosis.coverage's JSON)")
     return coverage.IntervalCalibration.read(path), str(path)
 
 
@@ -243,7 +247,7 @@ def diagnose_many(cases, preset, seeds=None, probe_seeds=PROBE_SEEDS, probe_poin
     each version (needs the YADE simulator's runs); ``intervals``: an interval calibration's path, "default" (the
     bundled one of the preset, applied to data of its design) or None / "none" (the likelihood's own); ``truths``:
     for hidden data of known strength, [(effect, strength)] per case, whose summaries then hold the coverage scores
-    of that effect's fit (diagnosis.coverage_scores, None for ∞: an interval calibration's input). Returns the
+    of that effect's fit (statistics.coverage_scores, None for ∞: an interval calibration's input). Returns the
     summaries."""
     t0 = time.time()
     fixed = seeds is not None
@@ -272,7 +276,7 @@ def diagnose_many(cases, preset, seeds=None, probe_seeds=PROBE_SEEDS, probe_poin
                      for c in cases]
         for c, s, (effect, x) in zip(cases, summaries, truths or ()):
             s["coverage_scores"] = [None if math.isinf(v) else float(v)
-                                    for v in diagnosis.coverage_scores(c.likelihood, c.responses[effect], x)]
+                                    for v in statistics.coverage_scores(c.likelihood, c.responses[effect], x)]
         return summaries
 
 
@@ -293,18 +297,18 @@ def _statistics(c, done, probe_seeds, names, catalogue, tolerance):
     base = {s: p[c.keep] for s, p in base.items()}
     Y = np.array([base[s] for s in c.seeds])
     c.p0 = Y.mean(axis=0)
-    groups = [diagnosis.group(o) for o in c.obs]
-    c.scatter = ensemble.estimate_scatter(Y, groups, [diagnosis.quantity(o) for o in c.obs])
-    c.groups_scatter = diagnosis.seed_scatter(c.obs, list(Y))
-    c.sigma_meas = diagnosis.measurement_sigma(c.obs, tolerance)
-    c.likelihood = ensemble.Likelihood(diagnosis.Measured(c.obs), c.sigma_meas, c.p0, c.scatter, deviations=Y - c.p0)
+    groups = [statistics.group(o) for o in c.obs]
+    c.scatter = ensemble.estimate_scatter(Y, groups, [statistics.quantity(o) for o in c.obs])
+    c.groups_scatter = statistics.seed_scatter(c.obs, list(Y))
+    c.sigma_meas = statistics.measurement_sigma(c.obs, tolerance)
+    c.likelihood = ensemble.Likelihood(statistics.Measured(c.obs), c.sigma_meas, c.p0, c.scatter, deviations=Y - c.p0)
     c.sigma = c.likelihood.sigma()
-    c.r0 = diagnosis.residuals(c.obs, c.p0)
-    c.findings = diagnosis.structure(c.obs, c.r0 / c.sigma, {m: x.fineness_modulus for m, x in c.mixes.items()})
+    c.r0 = statistics.residuals(c.obs, c.p0)
+    c.findings = statistics.structure(c.obs, c.r0 / c.sigma, {m: x.fineness_modulus for m, x in c.mixes.items()})
     c.responses = {n: ensemble.Response.from_runs(n, base, {x: {s: p[c.keep] for s, p in by_seed.items()}
                                                             for x, by_seed in probed[n].items()}, groups)
                    for n in names}
-    c.ranking = diagnosis.rank(c.likelihood, [c.responses[n] for n in names], calibration=c.calibration)
+    c.ranking = statistics.rank(c.likelihood, [c.responses[n] for n in names], calibration=c.calibration)
 
 
 def _diagnose(cases, done, probe_seeds, names, catalogue, tolerance, refine, most_packings):
@@ -390,7 +394,7 @@ def _finish(c, catalogue, runs, where, progress, tolerance, seconds, run_count):
         "packings_needed": getattr(c, "packings_needed", None), "packing_share": getattr(c, "packing_share", None),
         "observations": n, "seed_scatter": c.groups_scatter,
         "sigma": [[list(k), s] for k, s in sigma.items()],
-        "common_scatter": {diagnosis.quantity(c.obs[run.index[list(run.factor).index(q)]]):  # relative, rms over readings
+        "common_scatter": {statistics.quantity(c.obs[run.index[list(run.factor).index(q)]]):  # relative, rms over readings
                            math.sqrt(float(np.mean(run.loading[run.factor == q] ** 2)) * run.common[q, q])
                            for run in c.scatter.runs for q in range(len(run.common))},
         "failing": [_row(o, p, s) for o, p, res, s in zip(c.obs, c.p0, c.r0, c.sigma) if abs(res) > s],
@@ -480,7 +484,7 @@ def _page(out, s, ledger_path):
             scatter=", ".join(f"{k} {v:.1%}" for k, v in s["seed_scatter"].items()),
             failing=_table(s["failing"], ["experiment", "mix", "nozzle_mm", "time_s", "measured", "predicted", "sigma"]),
             findings="".join(f"<li>{html.escape(f['text'][0].upper() + f['text'][1:])}.</li>" for f in s["findings"]),
-            alpha=diagnosis.ALPHA, intervals=html.escape(s["intervals"]), candidates=_table(s["candidates"], fit_cols), pairs=_table(s["pairs"], fit_cols),
+            alpha=statistics.ALPHA, intervals=html.escape(s["intervals"]), candidates=_table(s["candidates"], fit_cols), pairs=_table(s["pairs"], fit_cols),
             seeds=", ".join(map(str, s["seeds"])), probe_seeds=", ".join(map(str, s["probe_seeds"])),
             probes=_table([{"effect": e, "strengths": x} for e, x in s["probes"].items()], ["effect", "strengths"]),
             versions=_table(s["versions"], ["version", "effects", "chi2", "reduced_chi2", "mean_relative_error", "failing"]),

@@ -17,7 +17,7 @@ import math
 import numpy as np
 from scipy.optimize import brentq
 
-from .validate import require
+from extrudem.validate import require
 
 G = 9.81
 

@@ -22,11 +22,11 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import brentq
 
-from .hcss import Rheology
-from .packing import power
-from .observables import RHEOMETER  # the rheometer rows a mix's rheology comes from
-from .presets import D_MAX_MM
-from .validate import require
+from extrudem.model.hcss import Rheology
+from extrudem.model.packing import power
+from extrudem.evidence.observables import RHEOMETER  # the rheometer rows a mix's rheology comes from
+from extrudem.presets import D_MAX_MM
+from extrudem.validate import require
 
 SIEVES_MM = (4.75, 2.36, 1.18, 0.6, 0.3, 0.15)  # standard sieves below 4.75 mm (ASTM C136 / C33)
 BINDER_BLEND = {"cement": (0.50, 3150.0), "fly ash": (0.15, 2300.0), "GGBS": (0.30, 2900.0),
@@ -96,7 +96,7 @@ def inputs_digest(data_dir):
     """A short digest of what the runs take from a dataset (mixes.csv, the rheometer rows): datasets with the
     same digest can share runs."""
     import hashlib
-    from . import data
+    from extrudem.evidence import data
     observations, _, mix_rows = data.load_dataset(data_dir)
     rows = sorted((o.experiment, o.mix, o.value) for o in observations if o.experiment in RHEOMETER)
     text = repr((rows, sorted((m, sorted((k, str(v)) for k, v in r.items() if k != "provenance"))
@@ -123,7 +123,7 @@ def mixes_from(observations, mixes):
 def paper_mixes():
     """The paper's mixes from the bundled data (data/paper): FM and proportions (Sec. 2.1, Table 1),
     rheology (Table 2); read when first needed, not at import."""
-    from . import data
+    from extrudem.evidence import data
     observations, _, mixes = data.bundled()
     return mixes_from(observations, mixes)
 
@@ -138,7 +138,7 @@ def get_mix(name, rheology=None, data_dir=None):
     else:
         known = paper_mixes()
         if data_dir is not None:
-            from . import data
+            from extrudem.evidence import data
             known = mixes_from(*data.load_dataset(data_dir)[::2])
         require("mix", name, name in known, f"one of {sorted(known)}")
         found = known[name]

@@ -8,8 +8,8 @@
    particles whose centres lie above it are removed;
 4. porosity brought to the target (0.1, PFC's definition: 1 - particle volume / container volume,
    overlaps not removed) by adding particles (insertion with overlapping shells under a lid) or
-   removing them (highest first): :func:`extrudem.scene.adjust_porosity`. The target also sets the
-   shell thickness (:func:`extrudem.mix.core_sizes`) and the particle density, so that a specimen at
+   removing them (highest first): :func:`extrudem.model.scene.adjust_porosity`. The target also sets the
+   shell thickness (:func:`extrudem.model.mix.core_sizes`) and the particle density, so that a specimen at
    the target weighs what the concrete does. The true void fraction (volume covered by no
    particle, overlaps counted once) is reported beside it.
 """

@@ -2,7 +2,7 @@
 intervals on hidden datasets of known strength (statistics only; never imports yade).
 
 A fit's c-interval is the connected range of strengths around the best where the deviance rises by at most
-q × inflation × F(c; 1, ν) (extrudem.diagnosis.fit_one; q = 1 uncalibrated). On data made with a known strength the
+q × inflation × F(c; 1, ν) (extrudem.diagnosis.statistics.fit_one; q = 1 uncalibrated). On data made with a known strength the
 *score* of a dataset is the least q whose interval holds that strength (∞ when the strength lies outside the probed
 span). Over n calibration datasets the ⌈(n + 1) c⌉-th smallest score is a q whose intervals hold the truth of one
 more dataset of the same kind with probability at least c, whatever the cause of the likelihood's misstatement
@@ -18,8 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .diagnosis import ONE_SIGMA
-from .validate import ParameterError
+from extrudem.diagnosis.statistics import ONE_SIGMA
+from extrudem.validate import ParameterError
 
 LEVELS = (ONE_SIGMA, 0.95)
 
@@ -42,7 +42,7 @@ class IntervalCalibration:
     q95: float = 1.0
     datasets: int = 0
     preset: str = ""
-    design: list = field(default_factory=list)   # extrudem.diagnose.design_key of every observation in use
+    design: list = field(default_factory=list)   # extrudem.diagnosis.diagnose.design_key of every observation in use
     source: str = ""                             # how the calibration set was made (free text)
     settings: dict = field(default_factory=dict)  # the diagnosis's: refine, packings, probe_seeds
     scores68: list = field(default_factory=list)

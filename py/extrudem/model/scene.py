@@ -6,7 +6,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import hcss, packing
+from extrudem.model import hcss, packing
 
 
 @dataclass
@@ -23,7 +23,7 @@ class Concrete:
     density_scaling: float = 1.0         # particle density over the material's first one (scene.reweigh)
     fill_height: float = float("nan")    # top of the settled material [m] (highest z + r)
     porosity_reached: bool = False       # |pfc_porosity - target| <= POROSITY_TOLERANCE
-    packing: dict = None                 # where fill() is while it runs (resumable; extrudem.checkpoint)
+    packing: dict = None                 # where fill() is while it runs (resumable; extrudem.experiments.checkpoint)
 
     def mass(self, omega):
         return sum(omega.bodies[i].state.mass for i in self.ids if omega.bodies[i] is not None)
@@ -56,7 +56,7 @@ def concrete_material(mix, sizes, max_comp_force=None, comp_factor=1.0, **overri
 
 def check_comp_factor(value, name="comp_factor"):
     """The F_max,comp factor over the von Mises starting value must be in (0, 1000]."""
-    from .validate import require
+    from extrudem.validate import require
     require(name, value, 0 < value <= 1e3, "in (0, 1000]")
 
 
@@ -135,7 +135,7 @@ def pack(omega, concrete, region, watchdog, settings, seed=1, extension=3.0, kee
     """YADE's engines with our law, then fill() with Cundall's numerical damping 0.3 (a packing step,
     not the test itself), the time step from the stiffest contact (cores) on the lightest particle;
     damping off again at the end. ``settings``: the preset's tolerance and fill_time. ``keep()``: called
-    between chunks of steps (a checkpoint, extrudem.checkpoint); a concrete whose ``packing`` record says the
+    between chunks of steps (a checkpoint, extrudem.experiments.checkpoint); a concrete whose ``packing`` record says the
     packing is under way (a resumed checkpoint) continues it in the loaded scene."""
     if concrete.packing is None:
         omega.engines, _ = hcss.engines(damping=0.3)
