@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "py"))
+from extrudem.evidence import misfit
 from extrudem.diagnosis import statistics, ensemble  # noqa: E402
 
 N = 16
@@ -52,7 +53,7 @@ def specimen(seed, effect=None, x=0.0, common=0.08, own=0.04, response=0.0):
 def diagnose(data, noise, seeds, probe_seeds, **kw):
     Y = np.array([specimen(s, **kw) for s in seeds])
     scatter = ensemble.estimate_scatter(Y, GROUPS)
-    lik = ensemble.Likelihood(statistics.Measured([Obs(v) for v in data]), noise * np.abs(data), Y.mean(0), scatter,
+    lik = ensemble.Likelihood(misfit.Measured([Obs(v) for v in data]), noise * np.abs(data), Y.mean(0), scatter,
                               deviations=Y - Y.mean(0))  # as extrudem.diagnosis.diagnose: the test along the fit's direction
     base = {s: Y[i] for i, s in enumerate(seeds) if s in probe_seeds}
     responses = [ensemble.Response.from_runs(e, base, {x: {s: specimen(s, e, x, **kw) for s in probe_seeds}

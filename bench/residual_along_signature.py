@@ -16,7 +16,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "py"))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from extrudem.diagnosis import statistics  # noqa: E402
+from extrudem.evidence import misfit
 from extrudem.results import write_json  # noqa: E402
 from hidden_campaign import HIDDEN  # noqa: E402
 from interpolation_check import Signatures, arguments  # noqa: E402
@@ -53,7 +53,7 @@ def main():
                 label = f"{name}={x:g}-{first + a.replicates * i + j}"
                 c, delta = bench.case(label, i + j, name, x, "along")
                 C = covariance_at(c, name, x, delta)
-                residual = statistics.Measured(c.obs).residuals(c.p0 + delta)
+                residual = misfit.Measured(c.obs).residuals(c.p0 + delta)
                 w = np.linalg.solve(C, delta)
                 z = float(w @ residual) / float(np.sqrt(w @ delta))
                 # the direction a fit moves along: the interpolated response's slope at x (its segment's)

@@ -73,21 +73,22 @@ def test_synth_like_takes_the_users_design_mixes_and_stated_uncertainties(tmp_pa
     import json
 
     from extrudem.evidence import data
-    from extrudem.diagnosis import diagnose, statistics
+    from extrudem.evidence import misfit
+    from extrudem.diagnosis import diagnose
     mine = user_dataset(tmp_path / "mine", ["slump,M3,,,160,mm,8,,my lab,", "slump_flow,M3,,,275,mm,8.25,,my lab,"])
     done = subprocess.run([str(runtime.ROOT / "bin" / "extrudem"), "synth", "--like", str(mine), "--preset", "test",
                            "--out", str(tmp_path / "data")], capture_output=True, text=True, timeout=900)
     assert done.returncode == 0, done.stderr
     made, _, _ = data.load_dataset(tmp_path / "data")
     theirs, _, _ = data.load_dataset(mine)
-    key = lambda obs: sorted(diagnose.design_key(o) for o in statistics.usable(obs))  # noqa: E731
+    key = lambda obs: sorted(diagnose.design_key(o) for o in misfit.usable(obs))  # noqa: E731
     assert key(made) == key(theirs)
-    rheometer = lambda obs: sorted((o.experiment, o.mix, o.value) for o in obs if not statistics.continuous(o.experiment))  # noqa: E731
+    rheometer = lambda obs: sorted((o.experiment, o.mix, o.value) for o in obs if not misfit.continuous(o.experiment))  # noqa: E731
     assert rheometer(made) == rheometer(theirs)
     assert (tmp_path / "data" / "mixes.csv").read_text() == (mine / "mixes.csv").read_text()
     answer = json.loads((tmp_path / "data.answer.json").read_text())
     clean = {r["experiment"]: r["value_SI"] for r in answer["noise_free"]}
-    for o in statistics.usable(made):
+    for o in misfit.usable(made):
         relative = {"slump": 0.05, "slump_flow": 0.03}[o.experiment]
         assert o.uncertainty / o.value == pytest.approx(relative, rel=0.02)
         assert abs(o.value / clean[o.experiment] - 1) < 4 * relative

@@ -147,11 +147,12 @@ def test_an_interval_calibration_of_the_data_design_widens_the_intervals_and_ano
     """diagnose applies an interval calibration (extrudem.diagnosis.coverage) made on the data's design and preset: the same
     fit, its 68 % interval wider on both sides; one made at another preset is not applied and the summary says why;
     a file that is not a calibration stops before any run, naming the file."""
-    from extrudem.diagnosis import coverage, statistics
+    from extrudem.evidence import misfit
+    from extrudem.diagnosis import coverage
     from extrudem.runs import pipeline
     from extrudem.validate import ParameterError
     (plain, _), _, root = diagnosed
-    keys = [diagnose.design_key(o) for o in statistics.usable(pipeline.load(root / "hidden")[0])]
+    keys = [diagnose.design_key(o) for o in misfit.usable(pipeline.load(root / "hidden")[0])]
     runs, calls = [], []
     for preset, name in (("test", "same"), ("quick", "other")):
         path = tmp_path / f"{name}.json"

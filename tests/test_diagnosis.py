@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 from scipy import stats
 
+from extrudem.evidence import misfit
 from extrudem.diagnosis import statistics, ensemble
 from extrudem.evidence.data import Observation
 
@@ -46,7 +47,7 @@ def likelihood(obs, base, sigma):
     """The data against a base ensemble with no packing scatter to speak of: χ² of weighted least squares."""
     Y = np.asarray(base, float) * (1 + 1e-7 * np.random.default_rng(0).standard_normal((20, len(base))))
     scatter = ensemble.estimate_scatter(Y, [statistics.group(o) for o in obs])
-    return ensemble.Likelihood(statistics.Measured(obs), sigma, base, scatter)
+    return ensemble.Likelihood(misfit.Measured(obs), sigma, base, scatter)
 
 
 def response(name, strengths, deltas):
@@ -318,7 +319,7 @@ def test_a_reading_of_none_that_every_packing_and_the_data_give_adds_a_constant_
     sigma = 0.03 * data
 
     def lik(Y, groups, data, sigma):
-        return ensemble.Likelihood(statistics.Measured([Observation("slump", "M1", math.nan, math.nan, v, s, "", "", "")
+        return ensemble.Likelihood(misfit.Measured([Observation("slump", "M1", math.nan, math.nan, v, s, "", "", "")
                                                        for v, s in zip(data, sigma)]), sigma, Y.mean(axis=0),
                                    ensemble.estimate_scatter(Y, groups), deviations=Y - Y.mean(axis=0))
     a, b = lik(Y, groups, data, sigma), lik(zero, ["A"] + groups, np.insert(data, 2, 0.0), np.insert(sigma, 2, 0.0))
@@ -486,7 +487,7 @@ def _linear_problem(seed, noise_factor=1.0, truth=1.3):
     g = np.linspace(1.0, 3.0, len(obs))
     sigma = np.full(len(obs), 0.5)
     data = base + truth * g + noise_factor * sigma * np.random.default_rng(seed).standard_normal(len(obs))
-    lik = ensemble.Likelihood(statistics.Measured(with_values(obs, data, sigma)), sigma, base,
+    lik = ensemble.Likelihood(misfit.Measured(with_values(obs, data, sigma)), sigma, base,
                               likelihood(obs, base, sigma).scatter, marginalise=False)
     return lik, response("lin", [1.0, 3.0], [g, 3 * g]), g, sigma, data, base
 

@@ -7,7 +7,7 @@ import numpy as np
 sys.path.insert(0, str(__import__("pathlib").Path(__file__).resolve().parent))
 from common import hidden_labels, seeds_argument, signatures  # noqa
 from residual_along_signature import covariance_at  # noqa
-from extrudem.diagnosis import statistics  # noqa
+from extrudem.evidence import misfit
 
 bench = signatures(sys.argv[1], seeds_argument(sys.argv[2]))
 by = collections.defaultdict(list)
@@ -29,7 +29,7 @@ for label, name, x, seed, rotation in hidden_labels():
     C = covariance_at(c, name, x, delta)
     wv = np.linalg.solve(C, delta)
     tot = float(wv @ C @ wv)
-    z = float(wv @ statistics.Measured(c.obs).residuals(c.p0 + delta)) / np.sqrt(tot)
+    z = float(wv @ misfit.Measured(c.obs).residuals(c.p0 + delta)) / np.sqrt(tot)
     by[(name, x)].append((z, float(wv @ e) ** 2 / tot, float(wv @ (e * e * wv)) / tot, w))
 for key, v in by.items():
     v = np.array(v)

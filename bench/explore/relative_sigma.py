@@ -8,6 +8,7 @@ import sys
 import numpy as np
 
 from common import coverage_report, hidden_cases, seeds_argument, signatures
+from extrudem.evidence import misfit
 from extrudem.diagnosis import statistics, ensemble
 
 bench = signatures(sys.argv[1], seeds_argument(sys.argv[2]))
@@ -15,7 +16,7 @@ rows = []
 for label, name, x, *_, c in hidden_cases(bench):
     values = np.array([abs(o.value) for o in c.obs])
     relative = c.sigma_meas / np.where(values > 0, values, 1.0) * np.abs(c.p0)
-    lik = ensemble.Likelihood(statistics.Measured(c.obs), relative, c.p0, c.scatter, deviations=c.likelihood.deviations)
+    lik = ensemble.Likelihood(misfit.Measured(c.obs), relative, c.p0, c.scatter, deviations=c.likelihood.deviations)
     fits = {key: statistics.fit_one(likelihood, c.responses[name])
             for key, likelihood in (("as_is", c.likelihood), ("relative_to_prediction", lik))}
     rows.append((x, fits))

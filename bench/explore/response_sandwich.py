@@ -10,7 +10,7 @@ import numpy as np
 sys.path.insert(0, str(__import__("pathlib").Path(__file__).resolve().parent))
 from common import hidden_labels, seeds_argument, signatures  # noqa
 from residual_along_signature import covariance_at  # noqa
-from extrudem.diagnosis import statistics  # noqa
+from extrudem.evidence import misfit
 
 bench = signatures(sys.argv[1], seeds_argument(sys.argv[2]))
 probe_seeds = seeds_argument(sys.argv[2])
@@ -41,7 +41,7 @@ for label, name, x, seed, rotation in hidden_labels():
     per = np.array(per)
     P = len(per)
     resp_sample = (1 + 1 / P) * float(((per - per.mean(axis=0)) @ w).var(ddof=1))
-    r = statistics.Measured(c.obs).residuals(c.p0 + delta)
+    r = misfit.Measured(c.obs).residuals(c.p0 + delta)
     z = float(w @ r) / np.sqrt(total)
     rows.append((name, x, total, meas, base_model, base_sample, rest_model, scale_model, resp_sample, z))
     print(f"{label}: z {z:+.2f}; shares of wCw: meas {meas/total:.2f} base {base_model/total:.2f} (sample {base_sample/total:.2f})"

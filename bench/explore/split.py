@@ -9,7 +9,7 @@ import numpy as np
 
 from common import hidden_labels, seeds_argument, signatures
 from residual_along_signature import covariance_at
-from extrudem.diagnosis import statistics
+from extrudem.evidence import misfit
 
 bench = signatures(sys.argv[1], seeds_argument(sys.argv[2]))
 parts = []
@@ -21,7 +21,7 @@ for label, name, x, seed, rotation in hidden_labels(blocks=(301,)):
     y0, yx = bench.done.get(c, c.model(seed))[c.keep], bench.done.get(c, c.model(seed, spec))[c.keep]
     w = np.linalg.solve(C, delta)
     norm = float(np.sqrt(w @ delta))
-    total = float(w @ statistics.Measured(c.obs).residuals(c.p0 + delta)) / norm
+    total = float(w @ misfit.Measured(c.obs).residuals(c.p0 + delta)) / norm
     base = float(w @ (c.p0 - y0)) / norm
     response = float(w @ (delta - (yx - y0))) / norm
     parts.append((total, base, response, total - base - response))

@@ -40,6 +40,7 @@ from pathlib import Path
 import numpy as np
 from scipy import stats
 
+from extrudem.evidence import misfit
 from extrudem.diagnosis import coverage, statistics, ensemble
 from extrudem.model import effects, mix
 from extrudem.evidence import ledger
@@ -166,7 +167,7 @@ class Case:
         self.data_dir, self.out = Path(data_dir).resolve(), Path(out).resolve()
         self.observations, self.reference, self.mixes = pipeline.load(self.data_dir)
         self.inputs = mix.inputs_digest(self.data_dir)
-        self.used = statistics.usable(self.observations)   # what the simulator predicts (fixed)
+        self.used = misfit.usable(self.observations)   # what the simulator predicts (fixed)
         self.preset, self.seeds = preset, list(seeds)
         self.probes = {}                                  # {effect: {strength: None}} probed so far
         self.confirmed = None
@@ -300,10 +301,10 @@ def _statistics(c, done, probe_seeds, names, catalogue, tolerance):
     groups = [statistics.group(o) for o in c.obs]
     c.scatter = ensemble.estimate_scatter(Y, groups, [statistics.quantity(o) for o in c.obs])
     c.groups_scatter = statistics.seed_scatter(c.obs, list(Y))
-    c.sigma_meas = statistics.measurement_sigma(c.obs, tolerance)
-    c.likelihood = ensemble.Likelihood(statistics.Measured(c.obs), c.sigma_meas, c.p0, c.scatter, deviations=Y - c.p0)
+    c.sigma_meas = misfit.measurement_sigma(c.obs, tolerance)
+    c.likelihood = ensemble.Likelihood(misfit.Measured(c.obs), c.sigma_meas, c.p0, c.scatter, deviations=Y - c.p0)
     c.sigma = c.likelihood.sigma()
-    c.r0 = statistics.residuals(c.obs, c.p0)
+    c.r0 = misfit.residuals(c.obs, c.p0)
     c.findings = statistics.structure(c.obs, c.r0 / c.sigma, {m: x.fineness_modulus for m, x in c.mixes.items()})
     c.responses = {n: ensemble.Response.from_runs(n, base, {x: {s: p[c.keep] for s, p in by_seed.items()}
                                                             for x, by_seed in probed[n].items()}, groups)

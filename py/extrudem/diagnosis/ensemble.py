@@ -335,7 +335,7 @@ def _solve(K, v):
 class Likelihood:
     """The measured data against the ensemble: deviance and χ² of a predicted vector (module doc).
 
-    ``measured``: an object with ``residuals(predicted)`` (extrudem.diagnosis.statistics.Measured: bounds that hold leave no
+    ``measured``: an object with ``residuals(predicted)`` (extrudem.evidence.misfit.Measured: bounds that hold leave no
     residual); ``sigma_meas`` (N,); ``mean`` ȳ (N,); ``scatter``: :class:`Scatter`. Each run's specimen is its own:
     the covariance is block-diagonal by run, C = M + τ_c² G Φ Gᵀ with M diagonal (measurement, signature and the own
     variances at scale τ_o²), and in each run the common modes' scale τ_c² (ν = P − 1) and the own variances' scale

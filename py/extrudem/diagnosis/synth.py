@@ -10,7 +10,7 @@ range's end, as an instrument would, so the dataset always loads. Nothing in the
 provenance reads ``synthetic measurement`` and the runs live outside it. The answer key (effects,
 strengths, noise, seed, noise-free values) is written to a separate file, by default beside the folder.
 The test design is each experiment's (extrudem.experiments: its ``design(preset)``). With ``like`` (a dataset
-folder, a user's measurements) the design is that dataset's instead: its usable observations (extrudem.diagnosis.statistics.usable)
+folder, a user's measurements) the design is that dataset's instead: its usable observations (extrudem.evidence.misfit.usable)
 and its mixes and rheometer rows, which are the model's inputs, so that a diagnosis of the synthetic data shares its
 runs with the diagnosis of the measurements; each synthetic reading then gets the relative uncertainty its measured
 one states, unless a noise is given.

@@ -103,12 +103,11 @@ def record_version(ledger_path, observations, predict, model, data_dir, toleranc
     observation -> (value or None, note). The uncertainty, the same for every version of the ledger: ``sigma``
     {observation key: σ} as a diagnosis states it (measurement and the base ensemble's packing scatter, absolute),
     by default the one of a diagnosis.json beside the ledger; without one, the measurement's alone. Returns the
-    row's errors (extrudem.diagnosis.statistics.errors)."""
+    row's errors (extrudem.evidence.misfit.errors)."""
     import json
     import numpy as np
-    from extrudem.diagnosis import statistics
-    from extrudem.evidence import ledger
-    predicted = [(o, predict(o)[0]) for o in statistics.usable(observations)]
+    from extrudem.evidence import ledger, misfit
+    predicted = [(o, predict(o)[0]) for o in misfit.usable(observations)]
     used = [o for o, v in predicted if v is not None]
     p = np.array([v for _, v in predicted if v is not None], float)
     beside = Path(ledger_path).parent / "diagnosis.json"
@@ -118,8 +117,8 @@ def record_version(ledger_path, observations, predict, model, data_dir, toleranc
         s = np.array([sigma[observation_key(o)] for o in used], float)
         rule = "measurement and packing scatter (the diagnosis's base ensemble)"
     else:
-        s, rule = statistics.measurement_sigma(used, tolerance), "measurement only"
-    err = statistics.errors(used, p, s, len(model.effects))
+        s, rule = misfit.measurement_sigma(used, tolerance), "measurement only"
+    err = misfit.errors(used, p, s, len(model.effects))
     nozzle = f" (nozzle {model.nozzle_text})" if model.nozzle_spheres else ""
     label = label or ("base" if not model.effects else "+ " + model.effects_text) + nozzle
     ledger.record(ledger_path, label, model.effects_text, model.preset, model.seed, len(used), err["chi2"],
