@@ -34,7 +34,9 @@ def scored(bench, first, replicates):
 
 
 def count(rows, q68, q95):
-    return int(sum(r[3] <= q68 for r in rows)), int(sum(r[4] <= q95 for r in rows))
+    """(held at 68 %, held at 95 %) of the rows' truths by intervals with these factors (IntervalCalibration.held)."""
+    held = coverage.IntervalCalibration(q68, q95).held([r[3] for r in rows], [r[4] for r in rows])
+    return held["held68"], held["held95"]
 
 
 def main():
