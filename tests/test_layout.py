@@ -128,3 +128,21 @@ def test_no_yade_at_import():
                         isinstance(sub, ast.ImportFrom) and (sub.module or "").split(".")[0] == "yade":
                     top.setdefault(name, []).append(sub.lineno)
     assert set(top) <= {"model.lawtester"}, top
+
+
+def test_every_import_of_the_package_names_something_that_exists():
+    """Every ``from extrudem... import name`` in the package, the tests, the scenarios and the benches names a module
+    or an attribute that is there: imports inside functions run only when the function does, and a name moved
+    between modules would otherwise fail at that moment, in a user's run (the modules import without YADE)."""
+    import importlib
+    root = PKG.parents[1]
+    missing = []
+    for path in sorted([*PKG.rglob("*.py"), *(root / "tests").glob("*.py"), *(root / "scenarios").glob("*.py"),
+                        *(root / "bench").rglob("*.py")]):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom) and node.module and node.module.split(".")[0] == "extrudem":
+                module = importlib.import_module(node.module)
+                for a in node.names:
+                    if not hasattr(module, a.name) and importlib.util.find_spec(f"{node.module}.{a.name}") is None:
+                        missing.append(f"{path.relative_to(root)}:{node.lineno}: {node.module}.{a.name}")
+    assert not missing, missing

@@ -48,7 +48,7 @@ def design(preset):
 def design_like(like):
     """The observations of the dataset folder ``like`` that a diagnosis uses (its design), each with its relative
     uncertainty (stated uncertainty / |value|, nan where none is stated)."""
-    from extrudem.diagnosis.statistics import usable
+    from extrudem.evidence.misfit import usable
     observations = usable(data.load_dataset(like)[0])
     require("like", str(like), bool(observations), "a dataset with at least one continuous measured observation")
     return observations, np.array([o.uncertainty / abs(o.value) if o.uncertainty > 0 and o.value else math.nan
