@@ -19,9 +19,8 @@ from yade import O
 import yade
 import yade.timing
 
-from extrudem.experiments import scenario_io
+from extrudem.experiments import extrusion, scenario_io, slump
 from extrudem.model import scene
-from extrudem.experiments import extrusion, slump
 
 parser = argparse.ArgumentParser(prog="scene_cost.py")
 parser.add_argument("--scenario", choices=("slump", "extrusion"), default="slump")

@@ -22,8 +22,7 @@ import time
 from yade import O
 
 from extrudem.model import effects, hcss
-from extrudem.experiments import scenario_io
-from extrudem.experiments import extrusion, slump
+from extrudem.experiments import extrusion, scenario_io, slump
 
 parser = argparse.ArgumentParser(prog="time_step.py")
 parser.add_argument("--scenario", choices=("slump", "extrusion"), default="slump")

@@ -14,9 +14,8 @@ import sys
 
 from yade import O
 
-from extrudem.experiments import checkpoint, scenario_io
 from extrudem import presets, results
-from extrudem.experiments import extrusion
+from extrudem.experiments import checkpoint, extrusion, scenario_io
 
 args = scenario_io.arguments("extrude.py", dict(mix="M1", nozzle=20, preset="test", seed=1, out="results/extrude", vtk=0,
                                                 piston_speed=presets.PISTON_SPEED,

@@ -17,9 +17,8 @@ import sys
 
 from yade import O
 
-from extrudem.experiments import checkpoint, scenario_io
 from extrudem import results
-from extrudem.experiments import slump
+from extrudem.experiments import checkpoint, scenario_io, slump
 
 args = scenario_io.arguments("slump.py", dict(mix="M1", preset="test", seed=1, out="results/slump", vtk=0,
                                                             checkpoint_every=-1.0, scale=0.0), sys.argv[1:])

@@ -11,8 +11,7 @@ import sys
 from yade import O
 
 from extrudem import results
-from extrudem.experiments import scenario_io
-from extrudem.experiments import vane
+from extrudem.experiments import scenario_io, vane
 
 args = scenario_io.arguments("vane.py", dict(mix="M1", preset="test", seed=1, out="results/vane", vtk=0), sys.argv[1:])
 if scenario_io.finished(args.out, "vane.json"):

@@ -72,8 +72,7 @@ def test_synth_like_takes_the_users_design_mixes_and_stated_uncertainties(tmp_pa
     states (5 % and 3 %), with noise of that size about the model's noise-free value."""
     import json
 
-    from extrudem.evidence import data
-    from extrudem.evidence import misfit
+    from extrudem.evidence import data, misfit
     from extrudem.diagnosis import diagnose
     mine = user_dataset(tmp_path / "mine", ["slump,M3,,,160,mm,8,,my lab,", "slump_flow,M3,,,275,mm,8.25,,my lab,"])
     done = subprocess.run([str(runtime.ROOT / "bin" / "extrudem"), "synth", "--like", str(mine), "--preset", "test",

@@ -3,6 +3,8 @@ model ← experiments ← runs ← diagnosis, with evidence beside them, importe
 experiments' modules or runs. Read from the sources (every import, at module level or inside a function), so a
 new arrow up the pipeline fails here with the module and the line that made it."""
 import ast
+import importlib
+import importlib.util
 from pathlib import Path
 
 import pytest
@@ -14,7 +16,7 @@ STAGES = ("model", "experiments", "runs", "evidence", "diagnosis")
 MAY = {"model": {"evidence"},
        "experiments": {"model", "evidence"},
        "runs": {"model", "experiments", "evidence"},
-       "evidence": {"registry"},        # the experiments' registry (declarations), not their modules
+       "evidence": set(),               # besides the experiments' registry, which every stage may read
        "diagnosis": {"model", "experiments", "runs", "evidence"},
        "shared": set()}
 PURE = {"diagnosis.statistics", "diagnosis.ensemble", "diagnosis.coverage"}  # statistics on arrays only
@@ -29,7 +31,8 @@ def modules():
 
 
 def stage(name):
-    """The stage of a module inside extrudem ('experiments' for the registry package itself: 'registry')."""
+    """The stage of a module inside extrudem: a stage folder's name, 'shared', or 'registry' for the experiments'
+    package itself (its registry, as distinct from the experiment modules)."""
     head = name.split(".")[0]
     if name == "experiments":
         return "registry"
@@ -89,8 +92,7 @@ def violations(name, found):
     return bad
 
 
-@pytest.mark.parametrize("name,path", [(m, f) for m, f in modules() if m != "cli"],
-                         ids=[m for m, _ in modules() if m != "cli"])
+@pytest.mark.parametrize("name,path", [pytest.param(m, f, id=m) for m, f in modules() if m != "cli"])
 def test_imports_point_down_the_pipeline(name, path):
     assert stage(name) in MAY or stage(name) == "registry", f"{name}: in no stage folder and not shared"
     bad = violations(name, imports(path))
@@ -98,7 +100,7 @@ def test_imports_point_down_the_pipeline(name, path):
 
 
 def test_every_module_sits_in_a_stage_or_is_shared():
-    loose = sorted(f.name for f in PKG.glob("*.py")) 
+    loose = sorted(f.name for f in PKG.glob("*.py"))
     assert set(loose) == {f"{m}.py" for m in SHARED} | {"__init__.py", "__main__.py", "cli.py"}, loose
 
 
@@ -134,7 +136,6 @@ def test_every_import_of_the_package_names_something_that_exists():
     """Every ``from extrudem... import name`` in the package, the tests, the scenarios and the benches names a module
     or an attribute that is there: imports inside functions run only when the function does, and a name moved
     between modules would otherwise fail at that moment, in a user's run (the modules import without YADE)."""
-    import importlib
     root = PKG.parents[1]
     missing = []
     for path in sorted([*PKG.rglob("*.py"), *(root / "tests").glob("*.py"), *(root / "scenarios").glob("*.py"),

@@ -40,10 +40,9 @@ from pathlib import Path
 import numpy as np
 from scipy import stats
 
-from extrudem.evidence import misfit
-from extrudem.diagnosis import coverage, statistics, ensemble
+from extrudem.diagnosis import coverage, ensemble, statistics
+from extrudem.evidence import ledger, misfit
 from extrudem.model import effects, mix
-from extrudem.evidence import ledger
 from extrudem.runs import pipeline, study
 from extrudem import results
 from extrudem.results import write_json

@@ -20,8 +20,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from extrudem.evidence import continuum
-from extrudem.model import packing, scene, walls
-from extrudem.model import mix as mixes
+from extrudem.model import mix as mixes, packing, scene, walls
 from extrudem.evidence.observables import LENGTH, Observable
 from extrudem.presets import check as check_preset
 from extrudem.validate import require

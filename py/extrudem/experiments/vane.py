@@ -32,8 +32,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from extrudem.model import packing, scene, walls
-from extrudem.model import mix as mixes
+from extrudem.model import mix as mixes, packing, scene, walls
 from extrudem.evidence.observables import STRESS, Observable
 from extrudem.presets import check as check_preset
 from extrudem.experiments import Experiment, Section

@@ -7,9 +7,8 @@ import dataclasses
 import time
 from pathlib import Path
 
-from extrudem.evidence import compare as comparison
+from extrudem.evidence import compare as comparison, data, report
 from extrudem.experiments import calibration
-from extrudem.evidence import data, report
 from extrudem import experiments, results
 from extrudem.model import mix
 from extrudem.runs import study
