@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 from extrudem.experiments import extrusion
+from extrudem.presets import D_MAX_MM
 
 
 @pytest.fixture(scope="module")
@@ -188,20 +189,21 @@ def test_the_force_s_trend_is_read_over_the_state_s_window():
 @pytest.mark.parametrize("nozzle_mm", [15, 20, 25, 30, 35])
 def test_the_papers_own_extrusion_can_name_a_jam(nozzle_mm):
     """The paper's set-up (Sec. 2.4: a 300 mm barrel above a 45-degree cone to the outlet; 15 s at the simulated
-    piston's 15 mm/s) moves the piston through at least JAM_STROKE of a column filled to the barrel's top, for every
-    nozzle: the verdict can read the paper's own result, a jam at ratio 3, from the `paper` preset's run."""
+    piston's 15 mm/s) moves the piston through at least JAM_STROKE of its column, for every nozzle, with the fill
+    standing up to two of the largest grains above the barrel (M1 D15's stood 4.3 mm above it): the verdict can read
+    the paper's own result, a jam at ratio 3, from the `paper` preset's run."""
     s = extrusion.settings_for("paper")
-    column = (extrusion.BARREL_DIAMETER - nozzle_mm * 1e-3) / 2 + s["barrel_height"]  # the cone's height + the barrel
+    column = (extrusion.BARREL_DIAMETER - nozzle_mm * 1e-3) / 2 + s["barrel_height"] + 2 * D_MAX_MM * 1e-3
     assert 0.3 == pytest.approx(s["barrel_height"]) and 15.0 == pytest.approx(s["duration"])
     assert extrusion.PISTON_SPEED * s["duration"] / column >= extrusion.JAM_STROKE
 
 
 def test_the_run_s_end_is_named_flowing_jammed_or_compacting():
-    """Steady outflow is a flow whatever the stroke; no outflow is a jam only once the piston has gone 70 % of the
+    """Steady outflow is a flow whatever the stroke; no outflow is a jam only once the piston has gone 65 % of the
     way (before, the soft shells may still be compacting); anything else is the transient, with no verdict."""
     assert extrusion.extrusion_state(0.95, 0.01, 0.3)["state"] == "flowing"
     assert extrusion.extrusion_state(0.05, 0.2, 0.85)["state"] == "jammed"
-    assert extrusion.extrusion_state(0.05, 0.2, 0.72)["state"] == "jammed"
+    assert extrusion.extrusion_state(0.05, 0.2, 0.68)["state"] == "jammed"
     assert extrusion.extrusion_state(0.05, 0.2, 0.5)["state"] == "compacting"
     assert extrusion.extrusion_state(0.5, 0.1, 0.9)["state"] == "compacting"
     why = extrusion.extrusion_state(0.23, 0.486, 0.46)["why"]

@@ -291,11 +291,12 @@ def force_rate(t, force, window=STATE_WINDOW):
 
 STEADY_FLOW = 0.9      # outflow over the swept mass at or above which a column flows steadily
 NO_FLOW = 0.1          # below which nothing comes out
-JAM_STROKE = 0.7       # the share of the column the piston must have travelled before no outflow is a jam: every
+JAM_STROKE = 0.65      # the share of the column the piston must have travelled before no outflow is a jam: every
 #                        flowing run measured reached the swept mass by 61 % (docs/resolution.md), and a column that
-#                        let nothing out by 70 % holds its mass in under a third of its volume, where those flowing
-#                        runs held it in half. Below the paper's own stroke (225 mm of a column of at most 317.5 mm:
-#                        71 %), so its set-up can name a jam; until session 35, 0.8, which it never reached
+#                        let nothing out by 65 % holds its mass in 35 % of its volume, where those flowing runs held
+#                        it in half. Below the paper's own stroke (225 mm of a column that may stand a little above
+#                        the barrel's 300 mm: 69.9 % at M1 D15, its fill 321.8 mm), so its set-up can name a jam;
+#                        until session 35, 0.8, which it never reached
 
 
 def extrusion_state(outflow_over_swept, compaction_rate, stroke_fraction):
