@@ -25,16 +25,7 @@ from common import seeds_argument, signatures
 from residual_along_signature import covariance_at
 from extrudem.diagnosis import ensemble, statistics
 from hidden_campaign import HIDDEN
-
-
-class Values:
-    """Drawn 'measurements': residual = prediction − values."""
-
-    def __init__(self, values):
-        self.values = values
-
-    def residuals(self, predicted):
-        return predicted - self.values
+from interpolation_check import Values  # 'measurements' without bounds: residual = prediction − values
 
 
 def main():
