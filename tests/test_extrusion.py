@@ -153,6 +153,38 @@ def test_the_command_refuses_a_calibration_scale_out_of_range_before_it_runs(tmp
     assert not out.exists()
 
 
+def test_a_stiffer_core_stiffens_the_cores_alone_and_halves_the_step_at_four_times(O):
+    """--core-ratio sets the cores' stiffness and nothing else of the material, and the stable step follows it as
+    sqrt(m / k_c) (hcss.critical_timestep): four times stiffer, half the step. A core softer than its paste is
+    refused before anything is built."""
+    from extrudem.model import hcss, mix as mixes, scene
+    from extrudem.validate import ParameterError
+    mix = mixes.get_mix("M1")
+    sizes = mixes.core_sizes(mix, 2e-4, seed=1)
+    soft = scene.concrete_material(mix, sizes, comp_factor=26.28)
+    stiff = scene.concrete_material(mix, sizes, comp_factor=26.28, core_ratio=4 * hcss.CORE_RATIO)
+    assert stiff.coreKn == pytest.approx(4 * soft.coreKn, rel=1e-12)
+    for name in ("shellKn", "shellKs", "maxCompForce", "maxTensileForce", "density", "shellThickness"):
+        assert getattr(stiff, name) == getattr(soft, name), name
+    r = float(min(sizes.diameters)) / 2
+    assert hcss.critical_timestep(stiff, r) == pytest.approx(0.5 * hcss.critical_timestep(soft, r), rel=1e-12)
+    bodies = len(O.bodies)
+    with pytest.raises(ParameterError, match=r"core_ratio=0.5: must be in \[1, 100000\]"):
+        extrusion.build(O, "M1", 15, "test", core_ratio=0.5)
+    assert len(O.bodies) == bodies
+
+
+def test_the_command_refuses_a_core_softer_than_its_paste_before_it_runs(tmp_path):
+    import subprocess
+
+    from extrudem import runtime
+    out = tmp_path / "run"
+    proc = subprocess.run([str(runtime.ROOT / "bin" / "extrudem"), "extrude", "--preset", "test", "--core-ratio", "0.5",
+                           "--out", str(out)], capture_output=True, text=True, timeout=120)
+    assert proc.returncode != 0 and "core_ratio=0.5: must be in [1, 100000]" in proc.stderr, proc.stderr[-2000:]
+    assert not out.exists()
+
+
 def test_the_column_s_state_by_mass_conservation():
     """Analytic cases of column_state: a column at a constant density whose outflow is what the piston sweeps is
     steady (ratio 1, no compaction); one with no outflow compacts at A v / V (a jam, or the soft shells' transient)."""

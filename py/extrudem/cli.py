@@ -81,13 +81,15 @@ def cmd_extrude(args):
     # refused before anything runs
     extrusion.settings_for(args.preset, args.piston_speed, args.conveyor_speed, args.barrel_height, args.duration)
     extrusion.check_nozzle_spheres(args.nozzle_spheres, args.nozzle * 1e-3)
+    extrusion.check_core_ratio(args.core_ratio)
     runtime.run_setup(quiet=True)
     script = runtime.ROOT / "scenarios" / "extrude.py"
     argv = runtime.yade_command("-n", "-x", script, "--mix", args.mix, "--nozzle", args.nozzle, "--preset", args.preset,
                                 "--seed", args.seed, "--out", args.out, "--vtk", int(args.vtk),
                                 "--piston-speed", args.piston_speed, "--conveyor-speed", args.conveyor_speed,
                                 "--comp-factor", repr(float(factor)), "--barrel-height", args.barrel_height,
-                                "--duration", args.duration, "--nozzle-spheres", args.nozzle_spheres)
+                                "--duration", args.duration, "--nozzle-spheres", args.nozzle_spheres,
+                                "--core-ratio", args.core_ratio)
     _exec(argv, runtime.yade_environment())
 
 
@@ -390,6 +392,9 @@ def build_parser():
                    help="[s] the stroke's time instead of the preset's; piston speed x duration within 90 %% of the "
                         "barrel (default: the preset's)")
     _nozzle_spheres(s)
+    s.add_argument("--core-ratio", type=float, default=0.0, metavar="R",
+                   help="the core's normal stiffness R times the elastic shell's, in [1, 1e5] (default: the model's 10); "
+                        "the time step shortens as 1 / sqrt(R)")
     s.add_argument("--seed", type=int, default=1)
     s.add_argument("--out", default="results/extrude", help="result folder (default: %(default)s)")
     s.add_argument("--vtk", action="store_true", help="write VTK files for ParaView")

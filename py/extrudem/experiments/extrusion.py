@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from extrudem.evidence import continuum
-from extrudem.model import mix as mixes, packing, scene, walls
+from extrudem.model import hcss, mix as mixes, packing, scene, walls
 from extrudem.evidence.observables import LENGTH, Observable
 from extrudem.presets import CONVEYOR_SPEED, D_MAX_MM, PISTON_SPEED, check as check_preset
 from extrudem.validate import require
@@ -96,7 +96,7 @@ def settings_for(preset_name, piston_speed=PISTON_SPEED, conveyor_speed=CONVEYOR
 def build(omega, mix_name="M1", nozzle_mm=20, preset_name="test", piston_speed=PISTON_SPEED,
           conveyor_speed=CONVEYOR_SPEED, seed=1, rheology=None, watchdog=None, max_comp_force=None,
           data_dir=None, comp_factor=1.0, checkpoint=None, resumed=None, barrel_height=0.0, duration=0.0,
-          nozzle_spheres=0.0):
+          nozzle_spheres=0.0, core_ratio=0.0):
     """Barrel, nozzle, bottom plane, conveyor, settled concrete and piston in ``omega``. ``mix_name``:
     a paper mix, a mix of the dataset in ``data_dir``, or a mix.Mix; ``max_comp_force`` [N]: a
     calibrated F_max,comp, or ``comp_factor`` times the von Mises value
@@ -105,12 +105,15 @@ def build(omega, mix_name="M1", nozzle_mm=20, preset_name="test", piston_speed=P
     ``nozzle_spheres`` [m]: 0, the nozzle's cone made of facets (a smooth wall); > 0, made of fixed spheres of this
     diameter (walls.frustum_spheres: a rough wall, the outlet's diameter kept), as the paper's nozzle is made of
     spheres ("the overlapping of coarse particles and spheres forming the nozzle", Sec. 4.4). The paper gives no
-    size; NOZZLE_SPHERES_READING is ours. The barrel stays smooth either way."""
+    size; NOZZLE_SPHERES_READING is ours. The barrel stays smooth either way. ``core_ratio``: 0, the model's
+    (hcss.CORE_RATIO); > 0, the core's stiffness over the elastic shell's, from the packing on (the paper's cores are
+    "high strength and stiffness", its Fig. 4a's force rising "along the y-axis" once the shells are squeezed)."""
     from yade import utils
     low, high = (1e3 * d for d in NOZZLE_RANGE)
     require("nozzle_mm", nozzle_mm, low <= nozzle_mm < high, f"in [{low:g}, {high:g}) mm")
     settings = settings_for(preset_name, piston_speed, conveyor_speed, barrel_height, duration)
     settings["nozzle_spheres"] = check_nozzle_spheres(nozzle_spheres, nozzle_mm * 1e-3)
+    settings["core_ratio"] = check_core_ratio(core_ratio)
     watchdog = watchdog or scene.Watchdog(f"extrusion {mix_name} D{nozzle_mm}")
     handle = resumed
     if handle is None:
@@ -122,7 +125,7 @@ def build(omega, mix_name="M1", nozzle_mm=20, preset_name="test", piston_speed=P
         barrel = packing.Frustum(z_cone, z_cone + settings["barrel_height"], R, R)
         region = packing.Stack((nozzle, barrel))
         sizes = mixes.core_sizes(mix, region.volume, settings["d_cut_mm"], scale=settings["scale"], seed=seed)
-        material = scene.concrete_material(mix, sizes, max_comp_force, comp_factor)
+        material = scene.concrete_material(mix, sizes, max_comp_force, comp_factor, core_ratio=settings["core_ratio"])
         omega.materials.append(material)
         wall_mat = scene.wall_material(omega)
         top = z_cone + 2.5 * settings["barrel_height"] + 0.05  # the walls reach above the RSA cloud
@@ -143,6 +146,11 @@ def build(omega, mix_name="M1", nozzle_mm=20, preset_name="test", piston_speed=P
                                                       material=omega.materials["walls"],
                                                       mask=walls.WALL_MASK if handle.settings["nozzle_spheres"] else 1))
     return handle
+
+
+def check_core_ratio(value):
+    """0 (the model's hcss.CORE_RATIO) or a ratio in hcss.CORE_RATIO_RANGE; returns the ratio the run uses."""
+    return hcss.CORE_RATIO if value == 0 else hcss.check_core_ratio(value)
 
 
 def check_nozzle_spheres(diameter, outlet_diameter):

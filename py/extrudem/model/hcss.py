@@ -30,8 +30,22 @@ def von_mises_comp_force(rheology, core_radius):
     return math.sqrt(3.0) * rheology.dynamic_yield_stress * math.pi * core_radius ** 2
 
 
+# The core's normal stiffness over the shell's elastic one: ours, the paper gives no k_n,c (docs/contact-law.md, "How
+# rigid is the core": what it moves, and how deep cores overlap at the extrusion's loads). A stiffer core costs time
+# steps as sqrt(ratio). The range: no core softer than its paste, and a step at most 100 times shorter than at 10.
+CORE_RATIO = 10.0
+CORE_RATIO_RANGE = (1.0, 1e5)
+
+
+def check_core_ratio(value, name="core_ratio"):
+    """ParameterError unless ``value`` is in CORE_RATIO_RANGE."""
+    low, high = CORE_RATIO_RANGE
+    require(name, value, low <= value <= high, f"in [{low:g}, {high:g}] (the core's stiffness over the elastic shell's)")
+    return value
+
+
 def contact_parameters(rheology, core_radius, shell_thickness, density, coordination=6.0,
-                       unloading_ratio=10.0, core_ratio=10.0, shear_ratio=0.5, contact_angle=0.0,
+                       unloading_ratio=10.0, core_ratio=CORE_RATIO, shear_ratio=0.5, contact_angle=0.0,
                        bridge_core_radius=None, max_comp_force=None, max_tensile_force=None):
     """HcssMat attributes derived from measured rheology and particle size, step by step.
 
@@ -70,6 +84,7 @@ def contact_parameters(rheology, core_radius, shell_thickness, density, coordina
     require("density", density, density > 0, "> 0 kg/m^3")
     require("coordination", coordination, coordination >= 1, ">= 1")
     require("unloading_ratio", unloading_ratio, unloading_ratio >= 1, ">= 1")
+    check_core_ratio(core_ratio)
     area = math.pi * core_radius ** 2
     von_mises = von_mises_comp_force(rheology, core_radius)
     f_comp = von_mises if max_comp_force is None else max_comp_force
