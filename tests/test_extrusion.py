@@ -124,31 +124,30 @@ def test_a_longer_run_keeps_the_preset_s_particles_and_its_stroke_stays_in_the_b
         extrusion.settings_for("quick", barrel_height=0.5)
 
 
-def test_the_command_refuses_a_stroke_beyond_the_barrel_before_it_runs(tmp_path):
+def extrude_command(out, *options):
+    """`extrudem extrude --preset test OPTIONS --out OUT`, its output captured."""
     import subprocess
 
     from extrudem import runtime
-    out = tmp_path / "run"
-    proc = subprocess.run([str(runtime.ROOT / "bin" / "extrudem"), "extrude", "--preset", "test", "--duration", "3",
+    return subprocess.run([str(runtime.ROOT / "bin" / "extrudem"), "extrude", "--preset", "test", *options,
                            "--out", str(out)], capture_output=True, text=True, timeout=120)
+
+
+def test_the_command_refuses_a_stroke_beyond_the_barrel_before_it_runs(tmp_path):
+    out = tmp_path / "run"
+    proc = extrude_command(out, "--duration", "3")
     assert proc.returncode != 0 and "duration=3: must be at most 1.8 s" in proc.stderr, proc.stderr[-2000:]
     assert not out.exists()
 
 
 def test_the_command_refuses_a_calibration_scale_out_of_range_before_it_runs(tmp_path):
-    import subprocess
-
-    from extrudem import runtime
     out = tmp_path / "run"
-    proc = subprocess.run([str(runtime.ROOT / "bin" / "extrudem"), "extrude", "--preset", "test", "--comp-factor", "16.5",
-                           "--calibrated-at", "0", "--out", str(out)], capture_output=True, text=True, timeout=120)
+    proc = extrude_command(out, "--comp-factor", "16.5", "--calibrated-at", "0")
     assert proc.returncode != 0 and r"--calibrated-at=0: must be in (0, 10]" in proc.stderr, proc.stderr[-2000:]
     assert not out.exists()
     # a `test` cone's factor (s = 4) is carried to the real-size particles, 4^0.46 = 1.892 times, before the
     # stroke's check refuses this run
-    proc = subprocess.run([str(runtime.ROOT / "bin" / "extrudem"), "extrude", "--preset", "test", "--comp-factor", "10",
-                           "--calibrated-at", "4", "--duration", "3", "--out", str(out)], capture_output=True, text=True,
-                          timeout=120)
+    proc = extrude_command(out, "--comp-factor", "10", "--calibrated-at", "4", "--duration", "3")
     assert "carried to the extrusion's particles: 18.92" in proc.stdout and proc.returncode != 0, proc.stdout + proc.stderr
     assert not out.exists()
 
@@ -175,12 +174,8 @@ def test_a_stiffer_core_stiffens_the_cores_alone_and_halves_the_step_at_four_tim
 
 
 def test_the_command_refuses_a_core_softer_than_its_paste_before_it_runs(tmp_path):
-    import subprocess
-
-    from extrudem import runtime
     out = tmp_path / "run"
-    proc = subprocess.run([str(runtime.ROOT / "bin" / "extrudem"), "extrude", "--preset", "test", "--core-ratio", "0.5",
-                           "--out", str(out)], capture_output=True, text=True, timeout=120)
+    proc = extrude_command(out, "--core-ratio", "0.5")
     assert proc.returncode != 0 and "core_ratio=0.5: must be in [1, 100000]" in proc.stderr, proc.stderr[-2000:]
     assert not out.exists()
 
