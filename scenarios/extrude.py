@@ -39,7 +39,7 @@ result.update(mix=args.mix, nozzle_mm=args.nozzle, preset=args.preset, seed=args
               max_comp_force_N=handle.concrete.material.maxCompForce, effects=args.effects, units="SI (m, kg, s, N)",
               barrel_height_m=handle.settings["barrel_height"], duration_s=handle.settings["duration"],
               nozzle_spheres_m=handle.settings["nozzle_spheres"],
-              core_ratio=handle.settings.get("core_ratio", extrusion.check_core_ratio(0.0)),
+              core_ratio=handle.settings["core_ratio"],
               **saves.provenance())
 scenario_io.write_csv(f"{args.out}/force.csv", ["time_s", "piston_force_N", "extruded_mass_kg"],
                       zip(result["time_s"], result["piston_force_N"], result["extruded_mass_kg"]))

@@ -29,7 +29,7 @@ class Concrete:
         return sum(omega.bodies[i].state.mass for i in self.ids if omega.bodies[i] is not None)
 
 
-def concrete_material(mix, sizes, max_comp_force=None, comp_factor=1.0, core_ratio=None, **overrides):
+def concrete_material(mix, sizes, max_comp_force=None, comp_factor=1.0, core_ratio=hcss.CORE_RATIO, **overrides):
     """HcssMat for ``mix`` with the sizes' shell thickness; parameters from rheology at the mean core
     radius, the bridge volume at the smallest (see hcss.contact_parameters, step 5).
 
@@ -39,7 +39,7 @@ def concrete_material(mix, sizes, max_comp_force=None, comp_factor=1.0, core_rat
 
     Particle density: the concrete's bulk density divided by (1 - porosity), so that the packing at
     the target porosity weighs what the concrete weighs. ``core_ratio``: the core's stiffness over the elastic
-    shell's (None: hcss.CORE_RATIO); the time step follows it (hcss.critical_timestep).
+    shell's; the time step follows it (hcss.critical_timestep).
     """
     import yade
 
@@ -51,7 +51,7 @@ def concrete_material(mix, sizes, max_comp_force=None, comp_factor=1.0, core_rat
                                     density=mix.density / (1.0 - sizes.porosity),
                                     bridge_core_radius=float(np.min(sizes.diameters)) / 2,
                                     max_comp_force=max_comp_force,
-                                    core_ratio=hcss.CORE_RATIO if core_ratio is None else core_ratio)
+                                    core_ratio=core_ratio)
     attrs.update(overrides)
     return yade.HcssMat(label=f"concrete-{mix.name}", **attrs)
 
