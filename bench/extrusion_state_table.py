@@ -2,6 +2,7 @@
 # code uses now (extrudem.experiments.extrusion: the state over the run's last STATE_WINDOW, outflow over the mass the
 # piston sweeps at the column's density), whatever definitions the code had when a run was made: its stored column
 # density and extruded mass are enough. Groups are compared by Welch's t (scipy).
+# Last, the states per group and nozzle (flowing, compacting, jammed), as the verdicts over packings are counted.
 #
 #   python3 bench/extrusion_state_table.py --group old 'bench/results/steady-extrusion-M1-quick-120mm/long-M1-D35-*.json' \
 #       --group real-size 'bench/results/steady-extrusion-M1-real-size-factor/*-D35-*.json'
@@ -77,3 +78,7 @@ for key in ("force_N", "outflow_over_swept", "density_end_over_start", "core_fra
         if len(names) == 2 and all(len(values[g]) >= 2 for g in names):
             line += f"; Welch t {stats.ttest_ind(values[names[1]], values[names[0]], equal_var=False).statistic:+.2f}"
         print(f"{nozzle} mm {key}: {line}")
+for nozzle in sorted({r["nozzle_mm"] for rows in groups.values() for r in rows}):
+    counts = {g: [r["state"] for r in groups[g] if r["nozzle_mm"] == nozzle] for g in names}
+    print(f"{nozzle} mm states: " + "; ".join(
+        f"{g} " + ", ".join(f"{s} {v.count(s)}" for s in sorted(set(v))) + f" ({len(v)})" for g, v in counts.items() if v))
