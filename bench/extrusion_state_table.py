@@ -70,15 +70,16 @@ for name, rows in groups.items():
               f"{r['density_end_over_start']:.2f} | {r['core_fraction_end']:.3f} | {r['core_share']:.2f} | "
               f"{r['drained_paste_m3'] * 1e6:.1f} | {shells(r['shells'])} | {r['state']} | {r['wall_s']:.0f} |")
 names = list(groups)
+nozzles = sorted({r["nozzle_mm"] for rows in groups.values() for r in rows})
 for key in ("force_N", "outflow_over_swept", "density_end_over_start", "core_fraction_end", "core_share"):
-    for nozzle in sorted({r["nozzle_mm"] for rows in groups.values() for r in rows}):
+    for nozzle in nozzles:
         values = {g: [r[key] for r in groups[g] if r["nozzle_mm"] == nozzle] for g in names}
         line = "; ".join(f"{g} {np.mean(v):.3g} ± {np.std(v, ddof=1) if len(v) > 1 else float('nan'):.2g} ({len(v)})"
                          for g, v in values.items() if v)
         if len(names) == 2 and all(len(values[g]) >= 2 for g in names):
             line += f"; Welch t {stats.ttest_ind(values[names[1]], values[names[0]], equal_var=False).statistic:+.2f}"
         print(f"{nozzle} mm {key}: {line}")
-for nozzle in sorted({r["nozzle_mm"] for rows in groups.values() for r in rows}):
+for nozzle in nozzles:
     counts = {g: [r["state"] for r in groups[g] if r["nozzle_mm"] == nozzle] for g in names}
     print(f"{nozzle} mm states: " + "; ".join(
         f"{g} " + ", ".join(f"{s} {v.count(s)}" for s in sorted(set(v))) + f" ({len(v)})" for g, v in counts.items() if v))
