@@ -6,6 +6,7 @@
 #
 #   python3 bench/extrusion_state_table.py --group old 'bench/results/steady-extrusion-M1-quick-120mm/long-M1-D35-*.json' \
 #       --group real-size 'bench/results/steady-extrusion-M1-real-size-factor/*-D35-*.json'
+#   A group takes several globs (Python's glob has no braces): --group M1 'a/*-D15-*.json' 'a/*-D35-*.json'
 import argparse
 import glob
 import sys
@@ -51,10 +52,15 @@ def shells(quantiles):
 
 
 parser = argparse.ArgumentParser(prog="extrusion_state_table.py")
-parser.add_argument("--group", nargs=2, action="append", metavar=("NAME", "GLOB"), required=True,
-                    help="a group of runs: its name and a glob of their extrusion.json files (repeatable)")
+parser.add_argument("--group", nargs="+", action="append", metavar="NAME GLOB", required=True,
+                    help="a group of runs: its name and one or more globs of their extrusion.json files (repeatable)")
 args = parser.parse_args()
-groups = {name: [summary(read_json(f)) for f in sorted(glob.glob(pattern))] for name, pattern in args.group}
+for group in args.group:
+    if len(group) < 2:
+        parser.error(f"--group {group[0]}: give a glob of extrusion.json files after the name")
+# a file matched by two globs of a group counts once
+groups = {name: [summary(read_json(f)) for f in sorted({f for pattern in patterns for f in glob.glob(pattern)})]
+          for name, *patterns in args.group}
 for name, rows in groups.items():
     if not rows:
         sys.exit(f"--group {name}: no file matches")
