@@ -46,12 +46,14 @@ def test_slump_falls_as_the_yield_stress_rises_and_mass_is_conserved(O):
         assert r["mass_before_kg"] == pytest.approx(cone_mass, rel=0.005 / 0.9 + one)
         assert full_to_the_top(r["fill_height_m"], handle.concrete), (factor, r)
         assert 0 < r["porosity"] < 0.3
-        h = r["history"]  # during the lift: starts from the filled cone, ends when the cone is off
+        h = r["history"]  # the whole test: starts from the filled cone, ends after the cone is off
         # ASTM C143: the slump is read from the cone's top, 300 mm, not from the specimen's
         assert h["time_s"][0] == 0 and h["slump_m"][0] == pytest.approx(slump.CONE["height"] - r["fill_height_m"],
                                                                         abs=1e-9)
         assert h["slump_flow_m"][0] <= slump.CONE["bottom_diameter"] + 1e-9
         assert all(b > a for a, b in zip(h["time_s"], h["time_s"][1:])) and h["time_s"][-1] >= slump.LIFT_TIME
+        assert (h["slump_m"][-1], h["slump_flow_m"][-1]) == (r["slump_m"], r["slump_flow_m"])  # its end is the result
+        assert r["ended_by"] in ("unbalanced force", "time cap", "shape at rest")
         slumps.append(r["slump_m"])
         flows.append(r["slump_flow_m"])
         # read from the rim (ASTM C143): a paste that stands reads its top particle's height above the rim, negative
@@ -62,6 +64,23 @@ def test_slump_falls_as_the_yield_stress_rises_and_mass_is_conserved(O):
     assert flows[0] > flows[1] > flows[2], flows
     with pytest.raises(RuntimeError, match="has run already"):  # its cone is lifted and gone: not a test to repeat
         slump.run(O, handle)
+
+
+def test_the_shape_rests_only_when_it_stood_still_for_the_whole_window_after_the_lift():
+    """``slump.at_rest``: slump and slump flow each within 1 mm over the last 0.5 s, all of it after the lift; the
+    cases by construction, not by a run: a shape still since before the lift's end, one that stops after it, a
+    creep just faster and just slower than 1 mm per window, and a spread that still moves under a standing top."""
+    def history(until, slump_of_t, flow_of_t, dt=0.05):
+        return [(t, slump_of_t(t), flow_of_t(t)) for t in np.arange(0.0, until + 1e-9, dt)]
+    still = (lambda t: 0.15, lambda t: 0.37)
+    lift_end = slump.LIFT_TIME
+    assert not slump.at_rest(history(5.3, *still), lift_end)  # the window reaches into the lift
+    assert slump.at_rest(history(5.5, *still), lift_end)
+    stops = (lambda t: 0.15 + 0.05 * min(t, 5.3), lambda t: 0.37)  # 5 mm per 0.1 s until 5.3 s
+    assert not slump.at_rest(history(5.7, *stops), lift_end) and slump.at_rest(history(5.85, *stops), lift_end)
+    for rate, rests in ((2.1e-3, False), (1.9e-3, True)):  # [m/s]: 1.05 and 0.95 mm in 0.5 s
+        assert slump.at_rest(history(6.0, lambda t: 0.15 + rate * t, still[1]), lift_end) is rests
+        assert slump.at_rest(history(6.0, still[0], lambda t: 0.37 + rate * t), lift_end) is rests
 
 
 def test_bad_preset_and_mix_are_rejected_before_building(O):

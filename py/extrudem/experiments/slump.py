@@ -10,9 +10,15 @@
 * slump flow [m]: mean of the spread's diameters along x and y, each taken between the 0.5th and
   99.5th percentiles of the particles' outer extents (so that one stray particle does not count);
 * the normal contact forces against height in the filled cone before lifting, for the calibration;
-* the slump and the slump flow against time from the start of the lift to its end (a video of the test),
-  after every 500 steps (0.12 s at `test`, 0.08 s at `quick`). At `test` the early slump follows the paste's rate dependence
-  smoothly where the final one switches between two states.
+* the slump and the slump flow against time from the start of the lift to the test's end (a video of the test),
+  after every 500 steps while the cone rises (0.12 s at `test`, 0.08 s at `quick`) and every 200 as the concrete flows
+  on. At `test` the early slump follows the paste's rate dependence smoothly where the final one switches between
+  two states.
+
+The test ends, after the lift, at the first of: the preset's unbalanced-force ratio, its time cap, or the shape at
+rest (``at_rest``: slump and slump flow each moved less than ``REST_MM`` over the last ``REST_WINDOW_S``). The
+paper settles to 1e-5 while it packs and gives its test no end beyond the 5 s lift; the shape's rest is our reading
+(docs/resolution.md, rule Z), which spares the `paper` test hours of a shape that no longer moves.
 """
 import math
 from dataclasses import dataclass, field
@@ -34,6 +40,8 @@ THINNEST_LAYER = 0.001  # [m]: no concrete spreads thinner; bounds the slump flo
 SLUMP_TEST_TIME = 150.0  # [s] after the lift starts: ASTM C143 completes the test within 2 1/2 minutes
 LIFT_SPEED = 0.06  # [m/s], paper Sec. 3.3.1
 LIFT_TIME = 5.0    # [s]
+REST_WINDOW_S = 0.5  # [s] of simulated time after the lift over which a shape at rest moves less than REST_MM
+REST_MM = 1.0  # [mm] in slump and in slump flow; ASTM C143 reads the slump to 5 mm
 
 # Resolution presets: coarse-graining factor on all sizes, settling tolerance (mean unbalanced-force
 # ratio; paper 1e-5), time caps [s of simulated time], checkpoints every [s of simulated time] (extrudem.experiments.checkpoint;
@@ -108,6 +116,16 @@ def build(omega, mix_name="M1", preset_name="test", seed=1, rheology=None, max_c
     return handle
 
 
+def at_rest(history, lift_end, window=REST_WINDOW_S, tolerance=REST_MM * 1e-3):
+    """True when the last ``window`` [s] of ``history`` [(time [s] from the lift's start, slump [m], slump flow [m],
+    ...)] lies wholly after ``lift_end`` [s] and slump and slump flow each span less than ``tolerance`` [m] in it."""
+    t_last = history[-1][0]
+    if t_last - window < lift_end:
+        return False
+    recent = [h for h in history if h[0] >= t_last - window]
+    return all(max(h[k] for h in recent) - min(h[k] for h in recent) < tolerance for k in (1, 2))
+
+
 def shape(omega, concrete):
     """(slump [m], slump flow [m], the two diameters [m]) of the concrete as it stands now."""
     pos, rad = scene.positions_and_radii(omega, concrete.ids)
@@ -155,9 +173,8 @@ def run(omega, handle, watchdog=None, effects=None, checkpoint=None):
                 e.dead = True
         for i in handle.cone_ids:
             omega.bodies.erase(i)
-        p.update(phase="flow", t_flow_end=omega.time + s["flow_time"])
-    unbalanced = scene.settle(omega, watchdog, s["tolerance"], s["flow_time"], until=p["t_flow_end"],
-                              after_chunk=lambda: checkpoint.keep(omega, handle))
+        p.update(phase="flow", t_flow_end=omega.time + s["flow_time"], lift_end=omega.time - t_start)
+    unbalanced = flow_to_rest(omega, handle, watchdog, checkpoint)
     mass0, inertial, history = p["mass0"], p["inertial"], p["history"]
     slump_m, flow_m, diameters = shape(omega, c)
     return {
@@ -177,6 +194,7 @@ def run(omega, handle, watchdog=None, effects=None, checkpoint=None):
         "shell_thickness_m": c.sizes.shell_thickness,
         "scale": c.sizes.scale,
         "unbalanced_force": float(unbalanced),
+        "ended_by": p["ended_by"],
         "max_inertial_number": inertial,
         "regime": "quasi-static" if inertial < 1e-3 else ("dense flow" if inertial < 0.1 else "collisional"),
         "density_scaling": c.density_scaling,
@@ -185,6 +203,25 @@ def run(omega, handle, watchdog=None, effects=None, checkpoint=None):
         "time_step_s": omega.dt,
         "wall_time_s": checkpoint.finish(handle),
     }
+
+
+def flow_to_rest(omega, handle, watchdog, checkpoint):
+    """The flow after the lift, the shape recorded every settling chunk, until the preset's unbalanced force, its
+    time cap or the shape at rest; ``progress["ended_by"]`` says which. Returns the unbalanced-force ratio."""
+    from yade import utils
+    p, s, c = handle.progress, handle.settings, handle.concrete
+    lift_end = p.get("lift_end", s["lift_time"])  # a checkpoint of a test before rule Z: the lift's nominal end
+    while True:
+        scene.advance(omega, scene.CHECK_STEPS)
+        watchdog.check(omega, "(flowing after the lift)")
+        p["history"].append((omega.time - p["t_begin"], *shape(omega, c)))
+        unbalanced = utils.unbalancedForce()
+        ended = ("unbalanced force" if unbalanced < s["tolerance"] else "time cap" if omega.time >= p["t_flow_end"]
+                 else "shape at rest" if at_rest(p["history"], lift_end) else None)
+        if ended:
+            p["ended_by"] = ended
+            return unbalanced
+        checkpoint.keep(omega, handle)
 
 
 # --- the slump test in the registry: what a dataset may hold of it, and how a run predicts it -------------
@@ -226,8 +263,8 @@ class SlumpTest(Experiment):
             return None, "the run has no history (made before it was recorded): rerun it"
         h = r["history"]
         if not h["time_s"][0] <= o.time <= h["time_s"][-1]:
-            return None, f"the history covers the lift, 0 to {h['time_s'][-1]:.1f} s"
-        return value_at(h["time_s"], h[f"{o.experiment}_m"], o.time), "during the lift"
+            return None, f"the history covers the test, 0 to {h['time_s'][-1]:.1f} s"
+        return value_at(h["time_s"], h[f"{o.experiment}_m"], o.time), "during the test"
 
     def continuum(self, name, mix, time=math.nan, nozzle=math.nan):
         """Eq. 5's yield-stress fluid released from the cone (extrudem.evidence.continuum.slump), at the dynamic yield
