@@ -13,6 +13,7 @@ import pytest
 
 from extrudem.experiments import checkpoint
 from extrudem import runtime
+from extrudem.runs import status
 
 SCENARIOS = {"slump": ("slump.py", "slump.json", ["--mix", "M3"]),
              "extrusion": ("extrude.py", "extrusion.json", ["--mix", "M3", "--nozzle", "35"])}
@@ -47,12 +48,19 @@ def test_a_run_killed_while_packing_and_while_testing_resumes_and_ends_as_the_ru
     second = _kill_after(_command(script, extra, broken), tmp_path / "log2.txt", "run")
     assert "checkpoint: resumed at t=" in second
     assert not (broken / result).exists()
+    # the killed run's summary is its last save's, as the log printed it (`extrudem status` reads it)
+    summary = json.loads((broken / checkpoint.SUMMARY).read_text())
+    last_save = [line for line in second.splitlines() if line.startswith("checkpoint: saved at")][-1]
+    assert summary["stage"] == "run" and f"step {summary['step']} (run)" in last_save
+    assert f"t={summary['simulated_time_s']:.6g} s" in last_save and 0 < summary["wall_s"] < 120
+    assert "checkpointed while testing" in status.describe(broken)
     last = subprocess.run(_command(script, extra, broken), check=True, capture_output=True, text=True)
     assert "checkpoint: resumed at t=" in last.stdout + last.stderr
     a, b = (json.loads((folder / result).read_text()) for folder in (through, broken))
     a.pop("wall_time_s"), b.pop("wall_time_s")
     assert a == b
     assert not list(broken.glob("checkpoint*"))  # removed with the result
+    assert status.describe(broken).startswith(f"{broken}: finished ({result}")
 
 
 def test_a_checkpoint_of_another_run_or_interval_is_refused(tmp_path):
@@ -90,3 +98,20 @@ def test_a_bad_interval_is_refused_before_anything_is_built(tmp_path, every):
     assert run.returncode != 0
     assert f"checkpoint_every={every}: must be" in run.stdout + run.stderr
     assert not (tmp_path / "o").exists()
+
+
+def test_status_reads_a_folder_as_finished_checkpointed_or_not_started(tmp_path):
+    """extrudem.runs.status on folders made by hand: the result wins over a checkpoint left beside it; a summary
+    gives its stage, time, step and age; an old checkpoint without one is still named resumable."""
+    assert "not started" in status.describe(tmp_path / "none")
+    assert "nothing saved yet" in status.describe(tmp_path)
+    (tmp_path / checkpoint.STATE).write_bytes(b"")
+    assert "before its summary" in status.describe(tmp_path)
+    (tmp_path / checkpoint.SUMMARY).write_text(json.dumps(dict(
+        job="j", stage="packing", simulated_time_s=1.25, step=4200, wall_s=5400.0, saved_unix_s=1000.0, every_s=0.5,
+        state=dict(stage="rounds", round=3, t_begin=0.0, taken=2))))
+    line = status.describe(tmp_path, now=1000.0 + 600)
+    assert "while packing at t = 1.25 s, step 4200, 1.50 h of wall so far; saved 10.0 min ago" in line
+    assert "round 3" in line and "taken" not in line
+    (tmp_path / "slump.json").write_text(json.dumps({"wall_time_s": 90.0}))
+    assert status.describe(tmp_path) == f"{tmp_path}: finished (slump.json, 1.5 min of wall)"

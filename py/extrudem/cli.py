@@ -295,6 +295,12 @@ def _test_targets(pytest_args):
     return [] if named else [str(runtime.ROOT / "tests")]
 
 
+def cmd_status(args):
+    from extrudem.runs import status
+    for folder in args.folders:
+        print(status.describe(folder))
+
+
 def cmd_test(args):
     runtime.run_setup()
     durations = [] if any(a.startswith("--durations") for a in args.pytest_args) else ["--durations=20"]  # the suite's cost, in every CI log
@@ -484,6 +490,11 @@ def build_parser():
                         "datasets' truths (make them on other packings: --first-seed)")
     s.add_argument("--out", default="results/interval-calibration", help="folder to write (default: %(default)s)")
     s.set_defaults(func=cmd_calibrate_intervals)
+
+    s = sub.add_parser("status", help="where runs stand, from their folders: finished, checkpointed (how far, how "
+                       "long ago) or not started; a long `paper` run's progress without YADE")
+    s.add_argument("folders", nargs="+", metavar="DIR", help="a run's --out folder")
+    s.set_defaults(func=cmd_status)
 
     s = sub.add_parser("test", help="set up, then run the test suite (pytest; YADE's own --test and --check)",
                        prefix_chars="\0")

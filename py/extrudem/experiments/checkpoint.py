@@ -14,10 +14,12 @@ take seconds to minutes (a rerun redoes such a job), on at `paper`, whose runs t
 checkpointed too (``scene.fill`` keeps its place in ``concrete.packing``). A rerun must ask for the interval the
 checkpoint was made with: another one would end as neither run, and is refused.
 
-Files: ``OUT/checkpoint-<step>.yade`` (the scene, YADE's binary format) and ``OUT/checkpoint.pickle`` (written
-last, atomically, naming the scene file it goes with: a crash while saving leaves the previous checkpoint
-whole). Both are removed once the run's result is written.
+Files: ``OUT/checkpoint-<step>.yade`` (the scene, YADE's binary format), ``OUT/checkpoint.pickle`` (written
+atomically after it, naming the scene file it goes with: a crash while saving leaves the previous checkpoint
+whole) and ``OUT/checkpoint.json`` (the save's stage, simulated time, step and wall time so far, and the loop's
+scalar state: what ``extrudem status`` reads, without YADE). All are removed once the run's result is written.
 """
+import json
 import math
 import pickle
 import time
@@ -28,6 +30,7 @@ from extrudem.experiments.scenario_io import reattach, save_sorted
 from extrudem.validate import require
 
 STATE = "checkpoint.pickle"
+SUMMARY = "checkpoint.json"
 
 
 def interval(value, preset_value):
@@ -113,9 +116,13 @@ class Checkpoint:
         for old in self._scenes():
             if old.name != name:  # the previous scene, and any half-written one of a process killed while saving
                 old.unlink(missing_ok=True)
+        stage = "run" if p is handle.progress else "packing"
+        write_atomic(self.folder / SUMMARY, json.dumps(dict(
+            job=self.job, stage=stage, simulated_time_s=omega.time, step=omega.iter, wall_s=self.wall_time(),
+            saved_unix_s=time.time(), every_s=self.every,
+            state={k: v for k, v in p.items() if isinstance(v, (bool, int, float, str))}), indent=1) + "\n")
         omega.load(str(self.folder / name))
         reattach(omega, handle)
-        stage = "run" if p is handle.progress else "packing"
         print(f"checkpoint: saved at t={omega.time:.6g} s, step {omega.iter} ({stage}) to {self.folder / name} "
               f"and loaded again in {time.time() - saving:.1f} s", flush=True)
 
@@ -125,7 +132,7 @@ class Checkpoint:
 
     def clear(self):
         """Remove the checkpoint files (the run's result is written)."""
-        for f in [self.folder / STATE, *self._scenes()]:
+        for f in [self.folder / STATE, self.folder / SUMMARY, *self._scenes()]:
             f.unlink(missing_ok=True)
 
     def _scenes(self):
