@@ -44,15 +44,17 @@ def test_a_run_killed_while_packing_and_while_testing_resumes_and_ends_as_the_ru
     script, result, extra = SCENARIOS[name]
     through, broken = tmp_path / "through", tmp_path / "broken"
     subprocess.run(_command(script, extra, through), check=True, stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT)
+    began = time.time()
     _kill_after(_command(script, extra, broken), tmp_path / "log1.txt", "packing")
     second = _kill_after(_command(script, extra, broken), tmp_path / "log2.txt", "run")
+    elapsed = time.time() - began  # both killed processes' wall time, and a little more
     assert "checkpoint: resumed at t=" in second
     assert not (broken / result).exists()
     # the killed run's summary is its last save's, as the log printed it (`extrudem status` reads it)
     summary = json.loads((broken / checkpoint.SUMMARY).read_text())
     last_save = [line for line in second.splitlines() if line.startswith("checkpoint: saved at")][-1]
     assert summary["stage"] == "run" and f"step {summary['step']} (run)" in last_save
-    assert f"t={summary['simulated_time_s']:.6g} s" in last_save and 0 < summary["wall_s"] < 120
+    assert f"t={summary['simulated_time_s']:.6g} s" in last_save and 0 < summary["wall_s"] < elapsed
     assert "checkpointed while testing" in status.describe(broken)
     last = subprocess.run(_command(script, extra, broken), check=True, capture_output=True, text=True)
     assert "checkpoint: resumed at t=" in last.stdout + last.stderr
