@@ -174,7 +174,15 @@ def run(omega, handle, watchdog=None, effects=None, checkpoint=None):
         for i in handle.cone_ids:
             omega.bodies.erase(i)
         p.update(phase="flow", t_flow_end=omega.time + s["flow_time"], lift_end=omega.time - t_start)
-    unbalanced = flow_to_rest(omega, handle, watchdog, checkpoint)
+    lift_end = p.get("lift_end", s["lift_time"])  # a checkpoint of a test before rule Z: the lift's nominal end
+
+    def record_and_rest():  # the shape every settling chunk, the last one's included: the history ends at the result
+        p["history"].append((omega.time - t_start, *shape(omega, c)))
+        return at_rest(p["history"], lift_end)
+    unbalanced = scene.settle(omega, watchdog, s["tolerance"], s["flow_time"], until=p["t_flow_end"],
+                              after_chunk=lambda: checkpoint.keep(omega, handle), stop=record_and_rest)
+    ended_by = ("unbalanced force" if unbalanced < s["tolerance"] else "time cap" if omega.time >= p["t_flow_end"]
+                else "shape at rest")
     mass0, inertial, history = p["mass0"], p["inertial"], p["history"]
     slump_m, flow_m, diameters = shape(omega, c)
     return {
@@ -194,7 +202,7 @@ def run(omega, handle, watchdog=None, effects=None, checkpoint=None):
         "shell_thickness_m": c.sizes.shell_thickness,
         "scale": c.sizes.scale,
         "unbalanced_force": float(unbalanced),
-        "ended_by": p["ended_by"],
+        "ended_by": ended_by,
         "max_inertial_number": inertial,
         "regime": "quasi-static" if inertial < 1e-3 else ("dense flow" if inertial < 0.1 else "collisional"),
         "density_scaling": c.density_scaling,
@@ -203,25 +211,6 @@ def run(omega, handle, watchdog=None, effects=None, checkpoint=None):
         "time_step_s": omega.dt,
         "wall_time_s": checkpoint.finish(handle),
     }
-
-
-def flow_to_rest(omega, handle, watchdog, checkpoint):
-    """The flow after the lift, the shape recorded every settling chunk, until the preset's unbalanced force, its
-    time cap or the shape at rest; ``progress["ended_by"]`` says which. Returns the unbalanced-force ratio."""
-    from yade import utils
-    p, s, c = handle.progress, handle.settings, handle.concrete
-    lift_end = p.get("lift_end", s["lift_time"])  # a checkpoint of a test before rule Z: the lift's nominal end
-    while True:
-        scene.advance(omega, scene.CHECK_STEPS)
-        watchdog.check(omega, "(flowing after the lift)")
-        p["history"].append((omega.time - p["t_begin"], *shape(omega, c)))
-        unbalanced = utils.unbalancedForce()
-        ended = ("unbalanced force" if unbalanced < s["tolerance"] else "time cap" if omega.time >= p["t_flow_end"]
-                 else "shape at rest" if at_rest(p["history"], lift_end) else None)
-        if ended:
-            p["ended_by"] = ended
-            return unbalanced
-        checkpoint.keep(omega, handle)
 
 
 # --- the slump test in the registry: what a dataset may hold of it, and how a run predicts it -------------

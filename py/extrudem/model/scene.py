@@ -156,17 +156,18 @@ def advance(omega, steps):
         omega.step()
 
 
-def settle(omega, watchdog, tolerance, max_time, chunk=CHECK_STEPS, until=None, after_chunk=None):
+def settle(omega, watchdog, tolerance, max_time, chunk=CHECK_STEPS, until=None, after_chunk=None, stop=None):
     """Run until YADE's mean unbalanced-force ratio is below ``tolerance`` or ``max_time`` [s] passed (or the
-    simulated time ``until`` [s], when given: a resumed run's end); ``after_chunk()`` is called after every
-    chunk that does not end the settling (a checkpoint)."""
+    simulated time ``until`` [s], when given: a resumed run's end), or ``stop()``, asked after every chunk, is true;
+    ``after_chunk()`` is called after every chunk that does not end the settling (a checkpoint)."""
     from yade import utils
     t_end = omega.time + max_time if until is None else until
     while True:
         advance(omega, chunk)
         watchdog.check(omega)
         unbalanced = utils.unbalancedForce()
-        if unbalanced < tolerance or omega.time >= t_end:
+        stopped = bool(stop and stop())
+        if unbalanced < tolerance or omega.time >= t_end or stopped:
             return unbalanced
         if after_chunk:
             after_chunk()
