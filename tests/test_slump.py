@@ -83,6 +83,15 @@ def test_the_shape_rests_only_when_it_stood_still_for_the_whole_window_after_the
         assert slump.at_rest(history(6.0, still[0], lambda t: 0.37 + rate * t), lift_end) is rests
 
 
+@pytest.mark.xfail(strict=True, reason="the case as first written, kept after it failed: 10 mm/s until 5.3 s moves the "
+                   "slump by exactly 1 mm in the window 5.2-5.7 s, and at_rest (span < 1 mm) measured True there: "
+                   "floating point puts the span at 0.99999... mm. The case sits on the threshold; the test above "
+                   "uses 50 mm/s instead")
+def test_a_shape_that_stops_at_exactly_the_threshold_is_not_at_rest_within_the_window():
+    history = [(t, 0.15 + 0.01 * min(t, 5.3), 0.37) for t in np.arange(0.0, 5.7 + 1e-9, 0.05)]
+    assert not slump.at_rest(history, slump.LIFT_TIME)
+
+
 def test_bad_preset_and_mix_are_rejected_before_building(O):
     with pytest.raises(ValueError, match=r"preset='fast': must be one of test, quick, paper"):
         slump.build(O, "M1", "fast")
