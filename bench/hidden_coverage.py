@@ -108,6 +108,7 @@ def main():
                                        reports=False, catalogue=catalogue, progress=None, intervals=a.interval_calibration)
         for ((label, name, x, noise, seed, _), _), d in zip(mine, found):
             fit = next(c for c in d["candidates"] if c["effects"] == [name])
+            edge = next(e for e in d["reach"] if e["effect"] == name)["negative" if x < 0 else "positive"]
             rows.append({"case": label, "effect": name, "strength": x, "noise": noise, "data_seed": seed,
                          "rotation": r, "seeds": d["seeds"], "intervals": d["intervals"],
                          "claimed": d["claimed"], "strengths": d["strengths"],
@@ -115,7 +116,10 @@ def main():
                          "fit": fit["strengths"][0], "interval68": fit["interval"],
                          "interval95": fit["interval95"], "in68": fit["interval"][0] <= x <= fit["interval"][1],
                          "in95": fit["interval95"][0] <= x <= fit["interval95"][1], "p": fit["p_value"],
-                         "chi2_before": d["chi2_before"], "chi2_after": d["chi2_after"], "n": d["observations"]})
+                         "chi2_before": d["chi2_before"], "chi2_after": d["chi2_after"], "n": d["observations"],
+                         # the weakest strength of this effect the data's design would claim (statistics.reach):
+                         # a hidden strength inside it is missed by design
+                         "reach": edge, "beyond_reach": edge is not None and abs(x) >= abs(edge)})
     null_rows = []
     for r, seeds in rotations:
         mine = [(c, m) for c, m in zip(nulls, made[len(cases):]) if c[5][0] == r]
@@ -148,6 +152,11 @@ def main():
     for key in ("top1", "ranked_first", "in68", "in95") if n else ():
         s = summary[key]
         print(f"{key}: {s['count']} of {n} ({s['rate']:.0%}; 95 % range {s['range95'][0]:.0%}-{s['range95'][1]:.0%})")
+    beyond = [r for r in rows if r["beyond_reach"]]
+    if n:
+        print(f"hidden strength beyond its reach: {len(beyond)} of {n}, named first in {sum(r['top1'] for r in beyond)} "
+              f"of them; within it: named first in {sum(r['top1'] for r in rows if not r['beyond_reach'])} of "
+              f"{n - len(beyond)}")
     for r in null_rows:
         print(f"{r['case']}: {', '.join(r['claimed']) or 'no claim'} (best p {r['best_p']:.3g})")
     if null_rows:

@@ -176,3 +176,16 @@ def test_an_interval_calibration_of_the_data_design_widens_the_intervals_and_ano
         diagnose.diagnose_many([(root / "hidden", tmp_path / "bad")], "test", simulator=simulator(calls),
                                catalogue=CATALOGUE, reports=False, intervals=bad)
     assert calls == []
+
+
+def test_the_summary_and_page_say_how_weak_an_effect_the_data_can_show(diagnosed):
+    """Wiring only (statistics.reach is tested on its own in test_diagnosis.py): every candidate has its reach,
+    inside its probed span or said to be out of it, in diagnosis.json and on the page."""
+    (hidden, null), _, root = diagnosed
+    for s in (hidden, null):
+        assert [r["effect"] for r in s["reach"]] == list(CATALOGUE)
+        for r in s["reach"]:
+            assert r["negative"] is None  # both ranges start at 0
+            assert (r["positive"] is None and "cannot show it" in r["text"]) or 0 < r["positive"] <= r["span"][1]
+    page = (root / "null-d" / "diagnosis.html").read_text()
+    assert "What these data can show" in page and null["reach"][0]["text"] in page

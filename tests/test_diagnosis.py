@@ -590,3 +590,73 @@ def test_an_interval_calibration_applies_only_to_its_design_and_preset_and_a_bad
     path.write_text(cal.to_json().replace('"q68": 3.0', '"q68": "x"'))
     with pytest.raises(ParameterError, match="cal.json: q68, q95 and the scores must be numbers"):
         coverage.IntervalCalibration.read(path)
+
+
+def _linear_world(P=6):
+    """The scatter of ``specimens`` (two runs, 7 readings, correlated), 2 % measurement noise, scales known
+    (no marginalisation, no packing deviations: the likelihood is the Gaussian of covariance C), and a linear
+    effect Δ(x) = x d probed at ±1, ±2 with no signature uncertainty. Returns (likelihood, response, C, d)."""
+    Y, groups = specimens(P)
+    s = ensemble.estimate_scatter(Y, groups)
+    mean = Y.mean(axis=0)
+    sigma = 0.02 * mean
+    d = mean * np.array([0.03, -0.02, 0.01, 0.02, -0.04, 0.0, 0.03])
+    lik = ensemble.Likelihood(_Values(mean), sigma, mean, s, marginalise=False)
+    C = np.diag(sigma ** 2) + (1 + 1 / P) * s.absolute(mean)
+    xs = np.array([-2.0, -1.0, 1.0, 2.0])
+    return lik, ensemble.Response("e", xs, np.outer(xs, d), np.zeros((4, 7))), C, d
+
+
+def test_the_reach_of_a_linear_effect_is_where_its_noncentrality_meets_the_claim_level():
+    """With C known and Δ(x) = x d, the drop in deviance from the base to the truth on noise-free data is
+    λ(x) = x² dᵀC⁻¹d; the claim needs p < α / K under χ²(1), so the reach is ±√(χ²₁ isf(α / K) / dᵀC⁻¹d), on
+    both sides, and with K candidates it moves out by Bonferroni's level (chosen before the first run)."""
+    lik, r, C, d = _linear_world()
+    lam = float(d @ np.linalg.solve(C, d))
+    for K in (1, 3):
+        found = statistics.reach(lik, [r] * K)
+        expected = math.sqrt(stats.chi2.isf(statistics.ALPHA / K, 1) / lam)
+        assert expected < 2.0  # inside the probed span, so the test can fail
+        for f in found:
+            assert f.positive == pytest.approx(expected, rel=1e-6)
+            assert f.negative == pytest.approx(-expected, rel=1e-6)
+            assert f.level == pytest.approx(statistics.ALPHA / K)
+
+
+def test_at_its_reach_about_half_of_the_noisy_datasets_are_claimed():
+    """What the reach promises, by simulation: datasets drawn from N(ȳ + Δ(x), C) and fitted as rank() fits them
+    (fit_one's p-value below α). For a linear effect the fitted drop is noncentral χ²(1, λ): at the reach, where
+    λ is χ²₁'s critical value c, P(claim) = P(|Z + √c| > √c) ≈ 0.50; at half the reach ≈ 0.10 (the value at
+    λ = c / 4: P(|Z + √c / 2| > √c) = 0.0989 for α = 0.01). 400 draws each; 99 % binomial ranges."""
+    lik, r, C, d = _linear_world()
+    (found,) = statistics.reach(lik, [r])
+    rng = np.random.default_rng(11)
+    L = np.linalg.cholesky(C)
+    c = stats.chi2.isf(statistics.ALPHA, 1)
+    for x, expected in ((found.positive, stats.norm.sf(0.0) + stats.norm.cdf(-2 * math.sqrt(c))),
+                        (found.positive / 2, stats.norm.sf(math.sqrt(c) / 2) + stats.norm.cdf(-1.5 * math.sqrt(c)))):
+        claimed = 0
+        for _ in range(400):
+            data = lik.mean + x * d + L @ rng.standard_normal(len(d))
+            claimed += statistics.fit_one(lik.expecting(data), r).p_value() < statistics.ALPHA
+        lo, hi = stats.binom.ppf([0.005, 0.995], 400, expected)
+        assert lo <= claimed <= hi, (x, claimed, expected)
+
+
+def test_an_effect_too_weak_for_the_data_has_no_reach_and_says_so():
+    """A signature 1000 times smaller than the linear world's: no strength in its probed span is claimed."""
+    lik, r, C, d = _linear_world()
+    weak = ensemble.Response("weak", r.strengths, r.deltas / 1000, r.variances)
+    (f,) = statistics.reach(lik, [weak])
+    assert math.isnan(f.positive) and math.isnan(f.negative)
+    assert "cannot show it" in f.text()
+
+
+def test_the_expected_data_keep_the_bounds_of_the_measured():
+    """A lower bound that holds leaves no residual in the expected data too (misfit.Measured's convention)."""
+    obs = [Observation("slump", "M1", math.nan, math.nan, 0.15, 0.005, "lower", "constructed", ""),
+           Observation("slump", "M2", math.nan, math.nan, 0.15, 0.005, "", "constructed", "")]
+    lik = likelihood(obs, np.array([0.15, 0.15]), np.array([0.005, 0.005]))
+    e = lik.expecting(np.array([0.10, 0.10]))
+    np.testing.assert_allclose(e.measured.residuals(np.array([0.12, 0.12])), [0.0, 0.02])
+    np.testing.assert_allclose(lik.measured.residuals(np.array([0.12, 0.12])), [-0.03, -0.03])

@@ -204,6 +204,7 @@ def cmd_diagnose(args):
                                                       f"up to {args.refine} round(s) of probes where the data point "
                                                       "(--refine), and the comparison rerun with the winner")
     print(s["verdict"])
+    print("  what these data can show (the weakest strength claimed): " + "; ".join(f["text"] for f in s["reach"]))
     for v in s["versions"]:
         print(f"  {v['version']}: reduced chi2 {v['reduced_chi2']:.2f}, mean relative error "
               f"{v['mean_relative_error']:.1%}, {v['failing']} failing")

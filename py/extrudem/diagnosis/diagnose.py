@@ -388,6 +388,7 @@ def _finish(c, catalogue, runs, where, progress, tolerance, seconds, run_count):
     fit = (r.pairs[0] if len(r.claimed) == 2 else next(f for f in r.singles if f.effects == r.claimed)) \
         if r.claimed else None
     n, k = len(c.obs), len(r.claimed)
+    reach = statistics.reach(c.likelihood, list(c.responses.values()))
     summary = {
         "dataset": str(c.data_dir), "preset": c.preset, "seeds": list(c.seeds),
         "probe_seeds": list(c.probe_seeds), "settings": settings(c),
@@ -404,6 +405,9 @@ def _finish(c, catalogue, runs, where, progress, tolerance, seconds, run_count):
         "strength_attributes": [catalogue[e].attribute for e in r.claimed], "indistinct": r.indistinct,
         "unseparated": r.unseparated, "verdict": r.verdict, "intervals": c.calibration_note,
         "probes": {e: sorted(x) for e, x in c.probes.items()},
+        "reach": [{"effect": f.effect, "negative": None if f.negative != f.negative else f.negative,
+                   "positive": None if f.positive != f.positive else f.positive, "span": list(f.span),
+                   "text": f.text()} for f in reach],
         "chi2_before": r.singles[0].baseline_chi2 if r.singles else None,
         "chi2_after": fit.chi2 if fit else None,
         "chi2_band_95": [float(stats.chi2.ppf(0.025, n - k)), float(stats.chi2.ppf(0.975, n - k))],
@@ -446,6 +450,10 @@ one speed and no trend with speed is tested.</p>
 differences and their uncertainty); ranked by BIC = deviance + k ln N.
 Claimed only when the likelihood-ratio p-value is below {alpha}/number of candidates.</p>{candidates}
 <p>Intervals: {intervals}.</p>
+<h2>What these data can show</h2><p>Per candidate, the weakest strength these data would claim: the data a
+specimen of the model's mean with that effect would give, at these uncertainties, without noise (about half of real
+datasets at that strength are claimed, more above it). An effect weaker than this is missed by the design of the
+measurements, not by the fit: more or other measurements are what lowers it.</p><ul>{reach}</ul>
 <h2>Pairs</h2>{pairs}
 <h2>Probes and ledger</h2><p>Base packings {seeds}; every probe on packings {probe_seeds}.</p>{probes}<img src="ledger.png" alt="error against model version">{versions}
 <p>Comparison reports: {reports}</p><p>{seconds} s.</p>
@@ -484,7 +492,8 @@ def _page(out, s, ledger_path):
             scatter=", ".join(f"{k} {v:.1%}" for k, v in s["seed_scatter"].items()),
             failing=_table(s["failing"], ["experiment", "mix", "nozzle_mm", "time_s", "measured", "predicted", "sigma"]),
             findings="".join(f"<li>{html.escape(f['text'][0].upper() + f['text'][1:])}.</li>" for f in s["findings"]),
-            alpha=statistics.ALPHA, intervals=html.escape(s["intervals"]), candidates=_table(s["candidates"], fit_cols), pairs=_table(s["pairs"], fit_cols),
+            alpha=statistics.ALPHA, intervals=html.escape(s["intervals"]),
+            reach="".join(f"<li>{html.escape(f['text'])}</li>" for f in s["reach"]), candidates=_table(s["candidates"], fit_cols), pairs=_table(s["pairs"], fit_cols),
             seeds=", ".join(map(str, s["seeds"])), probe_seeds=", ".join(map(str, s["probe_seeds"])),
             probes=_table([{"effect": e, "strengths": x} for e, x in s["probes"].items()], ["effect", "strengths"]),
             versions=_table(s["versions"], ["version", "effects", "chi2", "reduced_chi2", "mean_relative_error", "failing"]),

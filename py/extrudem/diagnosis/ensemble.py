@@ -34,6 +34,7 @@ Conventions (SI; residual = model − measurement; N observations in use):
   equal-probability nodes, run by run (a t-like likelihood: few packings, heavier tails). The deviance −2 ln L
   is what fits minimise and likelihood-ratio tests compare; ``chi2`` is rᵀC⁻¹r at the estimated scales.
 """
+import copy
 import math
 from dataclasses import dataclass
 
@@ -469,9 +470,31 @@ class Likelihood:
         nu = (a + b + c) ** 2 / unknown if unknown > 0 else math.inf
         return (a + b) / naive, nu
 
+    def expecting(self, values):
+        """This likelihood for other data: ``values`` (N,) measured as these are (each bound of theirs kept a
+        bound), with the same uncertainties, ensemble and packing deviations."""
+        out = copy.copy(self)
+        out.measured = _Expected(self.measured, values)
+        return out
+
     def sigma(self, extra=None):
         """Each observation's standard deviation at τ² = 1 (the diagonal of C)."""
         return np.sqrt(self.var_meas + (0.0 if extra is None else extra) + self.inflate * np.diag(self.scatter.absolute(self.mean)))
+
+
+class _Expected:
+    """Data ``values`` that keep the bounds of ``like`` (extrudem.evidence.misfit.Measured's ``lower`` / ``upper``;
+    none if it has them not): a bound that holds leaves no residual."""
+
+    def __init__(self, like, values):
+        self.value = np.asarray(values, float)
+        n = len(self.value)
+        self.lower = np.asarray(getattr(like, "lower", np.zeros(n, bool)), bool)
+        self.upper = np.asarray(getattr(like, "upper", np.zeros(n, bool)), bool)
+
+    def residuals(self, predicted):
+        r = np.asarray(predicted, float) - self.value
+        return np.where(self.lower, np.minimum(r, 0.0), np.where(self.upper, np.maximum(r, 0.0), r))
 
 
 def packings_needed(sigma_meas, scatter, mean, target=0.5, most=12):

@@ -301,6 +301,61 @@ def rank(likelihood, responses, alpha=ALPHA, calibration=None):
     return out
 
 
+@dataclass
+class Reach:
+    """How weak an effect these data can still show (reach): the weakest strength on each side of 0 at which the
+    data a specimen would give without noise are claimed; nan where no strength in the probed span is."""
+    effect: str
+    span: tuple           # the probed strengths (low, high)
+    negative: float       # the weakest claimed strength below 0 (nan: none in the span)
+    positive: float       # the same above 0
+    level: float          # the p-value a claim needs: α over the number of candidates
+
+    def text(self):
+        sides = [f"from {x:.3g}" for x in (self.negative, self.positive) if x == x]
+        low, high = self.span
+        if not sides:
+            return (f"{self.effect}: not claimed at any strength from {low:.3g} to {high:.3g} (its probed range): "
+                    f"these data cannot show it")
+        return f"{self.effect}: claimed {' and '.join(sides)} (probed {low:.3g} to {high:.3g})"
+
+
+def reach(likelihood, responses, alpha=ALPHA, points=100):
+    """[Reach] per candidate: the weakest strengths these data's design would claim. At strength x the data are
+    taken to be our mean plus the effect's mean signature, ȳ + Δ(x), measured as the data are (same
+    uncertainties, same bounds), and tested as rank() tests a fit — the drop in deviance from the base model to
+    the truth, over the inflation along Δ, against F(1, ν) at α / K. In the linear Gaussian case that drop is the
+    noncentrality λ(x) = ΔᵀC⁻¹Δ, the median of the likelihood-ratio statistic over noisy datasets at x, so at the
+    reach about half of such datasets are claimed and more of them above it (the fit's drop is at least the
+    truth's); a hidden effect weaker than its reach is missed by design, not by the method. Scanned on ``points``
+    strengths per side of the probed span, the first crossing refined by root-finding."""
+    K = len(responses)
+    level = alpha / max(K, 1)
+    out = []
+    for r in responses:
+        def log_p(x):
+            at = r(x)
+            lik = likelihood.expecting(likelihood.mean + at[0])
+            inflation, nu = lik.direction_inflation(*at)
+            f = Fit((r.effect,), (x,), lik.deviance(*at), lik.n, lik.deviance(*r(0.0)), inflation=inflation,
+                    reference_dof=nu)
+            return math.log(max(f.p_value(), 1e-300)) - math.log(level)
+        found = []
+        for end in (r.low, r.high):
+            x = math.nan
+            if end != 0:
+                grid = np.linspace(0.0, end, points + 1)[1:]
+                previous = 0.0
+                for g in grid:
+                    if log_p(g) < 0:
+                        x = float(optimize.brentq(log_p, previous, g, xtol=1e-9 * abs(end)))  # p = 1 at 0
+                        break
+                    previous = g
+            found.append(x)
+        out.append(Reach(r.effect, (r.low, r.high), found[0], found[1], level))
+    return out
+
+
 # ----------------------------------------------------------------------------------- residual structure
 @dataclass
 class Finding:
