@@ -328,7 +328,8 @@ def reach(likelihood, responses, alpha=ALPHA, points=100):
     noncentrality λ(x) = ΔᵀC⁻¹Δ, the median of the likelihood-ratio statistic over noisy datasets at x, so at the
     reach about half of such datasets are claimed and more of them above it (the fit's drop is at least the
     truth's); a hidden effect weaker than its reach is missed by design, not by the method. Scanned on ``points``
-    strengths per side of the probed span, the first crossing refined by root-finding."""
+    strengths per side, geometric from 1e-4 of the probed span's end to the end, the first crossing refined by
+    root-finding."""
     K = len(responses)
     level = alpha / max(K, 1)
     out = []
@@ -344,7 +345,7 @@ def reach(likelihood, responses, alpha=ALPHA, points=100):
         for end in (r.low, r.high):
             x = math.nan
             if end != 0:
-                grid = np.linspace(0.0, end, points + 1)[1:]
+                grid = end * np.geomspace(1e-4, 1.0, points)  # ranges span decades (wall slip to 1e4 Pa)
                 previous = 0.0
                 for g in grid:
                     if log_p(g) < 0:
