@@ -41,6 +41,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import special, stats
 
+from extrudem.evidence import misfit
+
 QUANTILE_NODES = 48    # nodes of a run's common-mode scale (ν = P − 1: the heavy tail)
 OWN_NODES = 16         # nodes of its own variances' scale (ν_own = (P − 1) × observations: nearly known)
 SCALE_NODES = 16       # nodes of a signature's scale variance (ν = P_j − 1, the probe packings: poorly known)
@@ -474,27 +476,13 @@ class Likelihood:
         """This likelihood for other data: ``values`` (N,) measured as these are (each bound of theirs kept a
         bound), with the same uncertainties, ensemble and packing deviations."""
         out = copy.copy(self)
-        out.measured = _Expected(self.measured, values)
+        out.measured = misfit.Measured.of(values, getattr(self.measured, "lower", None),
+                                          getattr(self.measured, "upper", None))
         return out
 
     def sigma(self, extra=None):
         """Each observation's standard deviation at τ² = 1 (the diagonal of C)."""
         return np.sqrt(self.var_meas + (0.0 if extra is None else extra) + self.inflate * np.diag(self.scatter.absolute(self.mean)))
-
-
-class _Expected:
-    """Data ``values`` that keep the bounds of ``like`` (extrudem.evidence.misfit.Measured's ``lower`` / ``upper``;
-    none if it has them not): a bound that holds leaves no residual."""
-
-    def __init__(self, like, values):
-        self.value = np.asarray(values, float)
-        n = len(self.value)
-        self.lower = np.asarray(getattr(like, "lower", np.zeros(n, bool)), bool)
-        self.upper = np.asarray(getattr(like, "upper", np.zeros(n, bool)), bool)
-
-    def residuals(self, predicted):
-        r = np.asarray(predicted, float) - self.value
-        return np.where(self.lower, np.minimum(r, 0.0), np.where(self.upper, np.maximum(r, 0.0), r))
 
 
 def packings_needed(sigma_meas, scatter, mean, target=0.5, most=12):

@@ -35,6 +35,16 @@ class Measured:
         self.lower = np.array([o.bound == "lower" for o in observations])
         self.upper = np.array([o.bound == "upper" for o in observations])
 
+    @classmethod
+    def of(cls, value, lower=None, upper=None):
+        """From arrays: ``value`` (N,), and which of them are lower / upper bounds (None: none)."""
+        out = cls.__new__(cls)
+        out.value = np.asarray(value, float)
+        none = np.zeros(len(out.value), bool)
+        out.lower = none if lower is None else np.asarray(lower, bool)
+        out.upper = none if upper is None else np.asarray(upper, bool)
+        return out
+
     def residuals(self, predicted):
         """As extrudem.evidence.compare.residual, vectorised: a bound that holds leaves no residual."""
         r = np.asarray(predicted, float) - self.value
